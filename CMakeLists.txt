@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.22)
+project(CapSim VERSION 0.1.0 LANGUAGES C CXX)
+
+# CAPSIM_WITH_SIM=OFF builds only magnetics/ and controller/ with Eigen alone: the hardware build.
+option(CAPSIM_WITH_SIM "Build the Bullet simulator, renderer and CLI" ON)
+option(CAPSIM_WITH_TESTS "Build the GoogleTest suites" ON)
+option(CAPSIM_WITH_BENCH "Build the Google Benchmark programs" ON)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+# -ffp-contract=off: no fused multiply-add contraction, so results do not depend on the compiler's choices.
+add_compile_options(-Wall -Wextra -ffp-contract=off)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(CapsimHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+add_subdirectory(magnetics)
+add_subdirectory(controller)
+if(CAPSIM_WITH_SIM)
+  include(CapsimDeps)
+  add_subdirectory(tether)
+  add_subdirectory(render)
+  add_subdirectory(sim)
+endif()
+
+if(CAPSIM_WITH_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(CAPSIM_WITH_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,12 @@
+# One Google Benchmark program per *_bench.cc. Eigen-only benches always; the rest with the simulator.
+file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
+foreach(src ${bench_srcs})
+  get_filename_component(name ${src} NAME_WE)
+  if(name MATCHES "^(magnetics|controller)_")
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE capsim::controller capsim::magnetics benchmark::benchmark)
+  elseif(CAPSIM_WITH_SIM)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE capsim::sim capsim::render benchmark::benchmark)
+  endif()
+endforeach()

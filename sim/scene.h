@@ -1,0 +1,92 @@
+#pragma once
+// One experiment as plain data, loaded from a YAML scene file (sim/scene_loader.h). SI units:
+// metres, kilograms, seconds, radians, tesla. Every field has a default a researcher expects; the
+// loader rejects unknown keys, wrong types and out-of-range values naming file, line and key.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "magnetics/cylinder_magnet.h"
+#include "magnetics/wrench.h"
+
+namespace capsim::sim {
+
+// A rigid pose as written in scenes: position (m) and roll-pitch-yaw (rad, X_WF = Rz(y) Ry(p) Rx(r)).
+struct PoseSpec {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();
+  Eigen::Isometry3d ToIsometry() const;
+};
+
+struct ArmSpec {
+  std::string urdf;                 // absolute path after loading (scene paths resolve to the file)
+  PoseSpec base;                    // X_WA
+  Eigen::VectorXd q0;               // initial joints, rad (size = URDF joints)
+  PoseSpec epm_mount;               // X_TE: EPM centre on the flange; default: Ez perpendicular to flange axis
+  double joint_speed_limit = 0;     // rad/s applied to every joint if > 0 (else the URDF's limits)
+};
+
+struct CapsuleSpec {
+  double radius = 0.010;            // shell radius, m (20 mm diameter)
+  double length = 0.022;            // shell length including rounded ends, m
+  double mass = 0.005;              // kg
+  Eigen::Vector3d inertia = Eigen::Vector3d::Zero();  // principal moments about the COM in C, kg m^2; zero: solid capsule
+  Eigen::Vector3d magnet_offset = Eigen::Vector3d::Zero();  // p_CcmCm_C: magnet centre from COM, m
+  magnetics::CylinderMagnet magnet = magnetics::kPaperCapsule;  // magnetized along Cz (the heading)
+  double friction = 0.3;            // Coulomb coefficient against barriers and floor
+  PoseSpec initial;                 // X_WC at t = 0 (Cz = heading)
+};
+
+struct TetherSpec {
+  int links = 20;                   // rigid links (>= 1), the capsule excluded
+  double length = 0.40;             // m, anchor to capsule
+  double diameter = 0.006;          // m
+  double mass = 0.020;              // kg, whole tether
+  double bending_stiffness = 1e-4;  // EI, N m^2
+  double torsional_stiffness = 1e-4;  // GJ, N m^2
+  double damping = 1e-4;            // bending/torsion damping per unit length, N m^2 s (c = damping / link length)
+  double friction = 0.3;            // Coulomb coefficient
+  PoseSpec anchor;                  // clamp pose: tether leaves along the anchor's +x
+};
+
+struct BoxSpec {
+  std::string name;
+  PoseSpec pose;                    // box centre
+  Eigen::Vector3d size = Eigen::Vector3d::Ones();  // full extents, m
+  double friction = 0.3;
+};
+
+struct PhysicsSpec {
+  double dt = 1e-3;                 // fixed step, s
+  Eigen::Vector3d gravity{0, 0, -9.81};  // m/s^2
+  int solver_iterations = 50;
+};
+
+struct MagneticsSpec {
+  magnetics::WrenchModel model = magnetics::WrenchModel::kExactPoint;
+  int exact_axial_nodes = 3;
+  int exact_azimuthal_nodes = 8;
+};
+
+struct RunSpec {
+  double duration = 10;             // simulated time, s
+  std::uint64_t seed = 1;
+  double log_rate = 100;            // rows per simulated second in log.csv, Hz
+};
+
+struct Scene {
+  std::string file;                 // the YAML it came from (absolute), for messages
+  ArmSpec arm;
+  magnetics::CylinderMagnet epm = magnetics::kPaperEpm;
+  CapsuleSpec capsule;
+  TetherSpec tether;
+  BoxSpec floor;                    // static ground box
+  std::vector<BoxSpec> barriers;    // static boxes
+  PhysicsSpec physics;
+  MagneticsSpec magnetics;
+  RunSpec run;
+};
+
+}  // namespace capsim::sim

@@ -1,0 +1,14 @@
+# One GoogleTest program per folder; drop a *_test.cc file in and it is built and registered.
+capsim_add_test_dir(magnetics capsim::magnetics)
+capsim_add_test_dir(controller capsim::controller capsim::magnetics)
+if(CAPSIM_WITH_SIM)
+  capsim_add_test_dir(analytic capsim::sim capsim::tether capsim::controller capsim::magnetics)
+  capsim_add_test_dir(tether capsim::tether capsim::sim)
+  capsim_add_test_dir(sim capsim::sim)
+  capsim_add_test_dir(render capsim::render)
+  # End-to-end tests of the CLI; they run build/capsim, so they need it built first.
+  capsim_add_test_dir(app capsim::sim nlohmann_json::nlohmann_json)
+  if(TARGET test_app)
+    add_dependencies(test_app capsim)
+  endif()
+endif()

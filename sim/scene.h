@@ -48,7 +48,8 @@ struct TetherSpec {
   double torsional_stiffness = 1e-4;  // GJ, N m^2
   double damping = 1e-4;            // bending/torsion damping per unit length, N m^2 s (c = damping / link length)
   double friction = 0.3;            // Coulomb coefficient
-  PoseSpec anchor;                  // clamp pose: tether leaves along the anchor's +x
+  PoseSpec anchor;                  // pose of the tether root; the tether leaves along the anchor's +x
+  bool anchor_fixed = true;         // true: root clamped at the anchor; false: free end (slides through barriers/posts)
 };
 
 struct BoxSpec {
@@ -76,6 +77,19 @@ struct RunSpec {
   double log_rate = 100;            // rows per simulated second in log.csv, Hz
 };
 
+// Open-loop motion of the arm (physics-world issue, tests): either joint waypoints or EPM-centre
+// waypoints (orientation held at its initial value, solved by damped least-squares IK), linearly
+// interpolated in time and held after the last one. Empty: the arm holds q0.
+struct ScriptWaypoint {
+  double t = 0;                     // s, strictly increasing
+  Eigen::VectorXd q;                // joint targets, rad (joint scripts)
+  Eigen::Vector3d epm_position = Eigen::Vector3d::Zero();  // p_WEo, m (EPM scripts)
+};
+struct ScriptSpec {
+  enum class Kind { kNone, kJoints, kEpm } kind = Kind::kNone;
+  std::vector<ScriptWaypoint> waypoints;
+};
+
 struct Scene {
   std::string file;                 // the YAML it came from (absolute), for messages
   ArmSpec arm;
@@ -87,6 +101,7 @@ struct Scene {
   PhysicsSpec physics;
   MagneticsSpec magnetics;
   RunSpec run;
+  ScriptSpec script;
 };
 
 }  // namespace capsim::sim

@@ -1,0 +1,58 @@
+// Finite-finite wrench by side-wall current-sheet quadrature (derivation in exact_wrench.h).
+// Capsule magnet frame: axis c (unit), e1, e2 = c x e1 normal to it; a side-wall point at azimuth phi
+// and height zeta is r = R n + zeta c with n = cos(phi) e1 + sin(phi) e2 and K = M c x n = M t,
+// t = -sin(phi) e1 + cos(phi) e2; dA = R dphi dzeta.
+#include "magnetics/exact_wrench.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+#include "magnetics/wrench_epm_field.h"
+
+namespace capsim::magnetics {
+
+Wrench CalcExactWrench(const MagnetPair& magnets, const Eigen::Vector3d& p,
+                       const Eigen::Vector3d& ma_hat, const Eigen::Vector3d& mc_hat) {
+  const CylinderMagnet& cap = magnets.capsule;
+  const double mc_norm = mc_hat.norm();
+  const Eigen::Vector3d c = mc_hat / mc_norm;
+  const Eigen::Vector3d t0 = std::abs(c.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d e1 = (t0 - t0.dot(c) * c).normalized();
+  const Eigen::Vector3d e2 = c.cross(e1);
+
+  const GaussLegendreRule rule = MakeGaussLegendreRule(magnets.exact_axial_nodes);
+  const int n_phi = std::clamp(magnets.exact_azimuthal_nodes, 3, kMaxExactAzimuthalNodes);
+  const double dphi = 2 * kPi / n_phi;
+
+  Eigen::Vector3d f = Eigen::Vector3d::Zero();
+  Eigen::Vector3d tau = Eigen::Vector3d::Zero();
+  for (int j = 0; j < n_phi; ++j) {
+    // half-step offset: no node sits on e1 for any special alignment of the grid
+    const double phi = (j + 0.5) * dphi;
+    const double cs = std::cos(phi), sn = std::sin(phi);
+    const Eigen::Vector3d n = cs * e1 + sn * e2;
+    const Eigen::Vector3d t = -sn * e1 + cs * e2;
+    Eigen::Vector3d f_ring = Eigen::Vector3d::Zero();
+    Eigen::Vector3d tau_ring = Eigen::Vector3d::Zero();
+    for (int i = 0; i < rule.n; ++i) {
+      const double zeta = 0.5 * cap.length * rule.x[i];
+      const Eigen::Vector3d r = cap.radius * n + zeta * c;
+      const Eigen::Vector3d dF = rule.w[i] * t.cross(CalcEpmField(magnets.epm, p + r, ma_hat));
+      f_ring += dF;
+      tau_ring += r.cross(dF);
+    }
+    f += f_ring;
+    tau += tau_ring;
+  }
+  // |M| R dphi (L / 2): sheet current density, arc element and the Gauss map [-1, 1] -> [-L/2, L/2]
+  const double scale = cap.remanence / kMu0 * mc_norm * cap.radius * dphi * 0.5 * cap.length;
+  return Wrench{scale * f, scale * tau};
+}
+
+Wrench CalcReactionOnEpm(const Eigen::Vector3d& p, const Wrench& on_capsule) {
+  return Wrench{-on_capsule.force, -on_capsule.torque - p.cross(on_capsule.force)};
+}
+
+}  // namespace capsim::magnetics

@@ -1,0 +1,35 @@
+#pragma once
+// Both magnets finite. A uniformly magnetized cylinder is equivalent to its side-wall current sheet
+// K = M x n (|K| = |M| = Br / mu0; no volume current, none on the end faces where n is parallel to M),
+// so the force and torque of the EPM field on the capsule magnet are
+//   f = int K x B_EPM dA,   tau = int r x (K x B_EPM) dA    (r from the capsule magnet centre)
+// over its side wall, integrated on a fixed grid: Gauss-Legendre along the axis
+// (MagnetPair::exact_axial_nodes) and the periodic trapezoid rule in azimuth
+// (MagnetPair::exact_azimuthal_nodes), which is the Gauss rule for trigonometric polynomials and
+// converges geometrically for the smooth periodic integrand. The default 3 x 8 is within 1e-6
+// relative of a converged grid at a 3.6 mm gap (tests/magnetics/wrench_exact_test.cc).
+// World frame; p = p_c - p_a (m). Linear in mc_hat (|M| scales with |mc_hat|, the axis is its
+// direction); B_EPM is B_W(x, ma_hat) of wrench_epm_field.h. Never throws, never allocates.
+// The capsule magnet must lie outside the EPM (ValidateWrenchInput).
+#include <Eigen/Core>
+
+#include "magnetics/wrench.h"
+#include "magnetics/wrench_gauss_legendre.h"
+
+namespace capsim::magnetics {
+
+inline constexpr int kMaxExactAxialNodes = kMaxGaussLegendreNodes;
+inline constexpr int kMaxExactAzimuthalNodes = 1024;
+
+// Force (N) and torque about the capsule magnet centre (N m) on the capsule magnet. Node counts are
+// clamped to [1, kMaxExactAxialNodes] and [3, kMaxExactAzimuthalNodes].
+Wrench CalcExactWrench(const MagnetPair& magnets, const Eigen::Vector3d& p,
+                       const Eigen::Vector3d& ma_hat, const Eigen::Vector3d& mc_hat);
+
+// Newton's third law for any of the models: given the wrench on the capsule (torque about the
+// capsule magnet centre) and p = p_c - p_a, the wrench on the EPM with force -f and torque about the
+// EPM centre -tau - p x f (total linear and angular momentum of two magnets in each other's static
+// fields are conserved). The physics world applies it to the body carrying the EPM.
+Wrench CalcReactionOnEpm(const Eigen::Vector3d& p, const Wrench& on_capsule);
+
+}  // namespace capsim::magnetics

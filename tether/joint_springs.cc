@@ -1,0 +1,151 @@
+// Elastic spherical joints: implicit soft rows or explicit torques. Derivation in joint_springs.h.
+#include "tether/joint_springs.h"
+
+#include <cmath>
+#include <limits>
+
+#include <bullet/BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+
+namespace capsim::tether {
+namespace {
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
+
+}  // namespace
+
+Eigen::Vector3d JointRotationVector(const btScalar* q) {
+  double x = q[0], y = q[1], z = q[2], w = q[3];
+  if (w < 0) {  // same rotation, shortest angle
+    x = -x, y = -y, z = -z, w = -w;
+  }
+  const double s = std::sqrt(x * x + y * y + z * z);
+  // theta = 2 atan2(s, w) along the axis; 2 atan2(s, w) / s -> 2 / w as s -> 0.
+  const double scale = s > 1e-12 ? 2 * std::atan2(s, w) / s : 2 / w;
+  return Eigen::Vector3d(x, y, z) * scale;
+}
+
+Eigen::Matrix3d InverseRightJacobian(const Eigen::Vector3d& theta) {
+  const double a = theta.norm();
+  const Eigen::Matrix3d S = Skew(theta);
+  // coefficient of [theta]x^2; its series 1/12 + a^2/720 below 1e-4 rad avoids the 0/0.
+  const double c = a > 1e-4 ? 1 / (a * a) - (1 + std::cos(a)) / (2 * a * std::sin(a))
+                            : 1.0 / 12 + a * a / 720;
+  return Eigen::Matrix3d::Identity() + 0.5 * S + c * S * S;
+}
+
+JointSprings::JointSprings(btMultiBody* body, std::vector<ElasticJoint> joints, SpringMode mode)
+    : btMultiBodyConstraint(body, nullptr, -1, -1, 3 * static_cast<int>(joints.size()), false,
+                            MAX_MULTIBODY_CONSTRAINT_TYPE),
+      joints_(std::move(joints)),
+      mode_(mode) {
+  finalizeMultiDof();
+}
+
+void JointSprings::finalizeMultiDof() {
+  allocateJacobiansMultiDof();
+  for (int r = 0; r < getNumRows(); ++r) internalSetAppliedImpulse(r, 0);
+  jacobian_.assign(6 + m_bodyA->getNumDofs(), 0);
+  m_numDofsFinalized = m_jacSizeBoth;
+}
+
+int JointSprings::getIslandIdA() const {
+  if (m_bodyA->getBaseCollider()) return m_bodyA->getBaseCollider()->getIslandTag();
+  for (int i = 0; i < m_bodyA->getNumLinks(); ++i) {
+    if (m_bodyA->getLink(i).m_collider) return m_bodyA->getLink(i).m_collider->getIslandTag();
+  }
+  return -1;
+}
+
+int JointSprings::getIslandIdB() const { return getIslandIdA(); }
+
+void JointSprings::ApplyExplicitTorques() {
+  if (mode_ != SpringMode::kExplicit) return;
+  for (const ElasticJoint& j : joints_) {
+    const Eigen::Vector3d theta = JointRotationVector(m_bodyA->getJointPosMultiDof(j.link));
+    const btScalar* w = m_bodyA->getJointVelMultiDof(j.link);
+    const Eigen::Matrix3d Jinv = InverseRightJacobian(theta);
+    const Eigen::Vector3d theta_dot = Jinv * Eigen::Vector3d(w[0], w[1], w[2]);
+    const Eigen::Vector3d tau =
+        -Jinv.transpose() * (j.stiffness.cwiseProduct(theta) + j.damping.cwiseProduct(theta_dot));
+    for (int k = 0; k < 3; ++k) m_bodyA->addJointTorqueMultiDof(j.link, k, tau[k]);
+  }
+}
+
+double JointSprings::ElasticEnergy() const {
+  double energy = 0;
+  for (const ElasticJoint& j : joints_) {
+    const Eigen::Vector3d theta = JointRotationVector(m_bodyA->getJointPosMultiDof(j.link));
+    energy += 0.5 * theta.dot(j.stiffness.cwiseProduct(theta));
+  }
+  return energy;
+}
+
+void JointSprings::createConstraintRows(btMultiBodyConstraintArray& rows,
+                                        btMultiBodyJacobianData& data,
+                                        const btContactSolverInfo& info) {
+  if (mode_ != SpringMode::kImplicit) return;
+  const double h = info.m_timeStep;
+  const bool warm_start = (h == last_dt_);
+  last_dt_ = h;
+  const int ndof = 6 + m_bodyA->getNumDofs();
+  if (static_cast<int>(jacobian_.size()) != ndof) jacobian_.assign(ndof, 0);
+  const btVector3 zero(0, 0, 0);
+  const btScalar* velocity = m_bodyA->getVelocityVector();
+  const btScalar inf = std::numeric_limits<btScalar>::infinity();
+
+  for (size_t jj = 0; jj < joints_.size(); ++jj) {
+    const ElasticJoint& joint = joints_[jj];
+    const int offset = 6 + m_bodyA->getLink(joint.link).m_dofOffset;
+    const Eigen::Vector3d theta = JointRotationVector(m_bodyA->getJointPosMultiDof(joint.link));
+    const Eigen::Matrix3d Jinv = InverseRightJacobian(theta);
+    for (int r = 0; r < 3; ++r) {
+      const int row_index = 3 * static_cast<int>(jj) + r;
+      const double K = joint.stiffness[r], C = joint.damping[r];
+      const double denom = h * K + C;
+      if (!(denom > 0)) {
+        internalSetAppliedImpulse(row_index, 0);
+        continue;
+      }
+      for (int k = 0; k < 3; ++k) jacobian_[offset + k] = Jinv(r, k);
+      btMultiBodySolverConstraint& row = rows.expandNonInitializing();
+      fillMultiBodyConstraint(row, data, jacobian_.data(), nullptr, zero, zero, zero, zero, 0, info,
+                              -inf, inf);
+      for (int k = 0; k < 3; ++k) jacobian_[offset + k] = 0;
+      // A = J M^-1 J^T from the fill; a joint with inertia always has A > 0.
+      if (!(row.m_jacDiagABInv > 0)) {
+        row.m_jacDiagABInv = 0;
+        row.m_rhs = 0;
+        row.m_cfm = 0;
+        continue;
+      }
+      const double A = 1 / row.m_jacDiagABInv;
+      const double cfm = 1 / (h * denom);
+      const double rhs = -K * theta[r] / denom;
+      double v0 = 0;
+      for (int k = 0; k < 3; ++k) v0 += Jinv(r, k) * velocity[offset + k];
+      const double D = 1 / (A + cfm);
+      row.m_jacDiagABInv = D;
+      row.m_rhs = (rhs - v0) * D;
+      row.m_cfm = cfm * D;
+      row.m_rhsPenetration = 0;
+      row.m_lowerLimit = -inf;
+      row.m_upperLimit = inf;
+      row.m_orgConstraint = this;
+      row.m_orgDofIndex = row_index;
+      // warm start from the last step's impulse: apply it to the solver's and the body's deltas.
+      const double lambda0 = warm_start ? getAppliedImpulse(row_index) : 0;
+      row.m_appliedImpulse = lambda0;
+      if (lambda0 != 0) {
+        btScalar* delta = &data.m_deltaVelocitiesUnitImpulse[row.m_jacAindex];
+        m_bodyA->applyDeltaVeeMultiDof2(delta, lambda0);
+        applyDeltaVee(data, delta, lambda0, row.m_deltaVelAindex, ndof);
+      }
+    }
+  }
+}
+
+}  // namespace capsim::tether

@@ -1,0 +1,78 @@
+#pragma once
+// Elastic spherical joints of a btMultiBody: per-axis spring-damper moments on a set of spherical
+// joints, as implicit constraint rows (default) or explicit joint torques.
+//
+// Joint coordinates (Bullet 3.24, checked in tests/tether/joint_springs_test.cc): a spherical joint
+// stores the rotation R(q) of the child relative to its rest frame, and its velocity dofs are the
+// child's angular velocity omega relative to the parent, in the child frame, so R' = R [omega]x.
+// With theta = log(R) (rotation vector) the elastic energy is U = 1/2 sum_r K_r theta_r^2 and
+// theta' = Jr^-1(theta) omega, with the inverse right Jacobian of SO(3)
+//   Jr^-1 = I + [theta]x / 2 + (1 / |theta|^2 - (1 + cos|theta|) / (2 |theta| sin|theta|)) [theta]x^2.
+// The exact generalized moment is tau = -Jr^-T (K theta + C theta'); it reduces to -K theta for an
+// isotropic K because Jr^-T theta = theta, but the torsion and bending stiffnesses differ.
+//
+// Implicit rows (backward Euler on the elastic coordinate, one row per axis r, row velocity
+// v_r = (Jr^-1 omega)_r): the impulse over the step h is lambda = -h (K (theta + h v) + C v), with v
+// the end-of-step velocity. In the solver's soft-row form v + cfm lambda = rhs:
+//   cfm = 1 / (h (h K + C)),  rhs = -K theta / (h K + C)   (ERP = h K / (h K + C) on -theta / h).
+// Bullet's fillMultiBodyConstraint sets cfm = 0, so after it we set m_jacDiagABInv = 1 / (A + cfm),
+// m_rhs = (rhs - v0) m_jacDiagABInv and m_cfm = cfm m_jacDiagABInv (the sequential-impulse solver
+// iterates delta = m_rhs - m_cfm lambda - m_jacDiagABInv J dv). The rows are warm-started with the
+// previous step's impulses: without it a partially converged Gauss-Seidel solve biases the statics.
+// Backward Euler is unconditionally stable but dissipates: a mode of frequency w loses energy at the
+// rate h w^2 per second. The explicit mode (tau applied as a joint torque, symplectic Euler) is
+// energy-conserving but stable only while h w_max < 2 and h C / I stays small.
+#include <vector>
+
+#include <Eigen/Core>
+#include <bullet/BulletDynamics/Featherstone/btMultiBody.h>
+#include <bullet/BulletDynamics/Featherstone/btMultiBodyConstraint.h>
+
+namespace capsim::tether {
+
+enum class SpringMode {
+  kImplicit,  // constraint rows solved with the step (unconditionally stable)
+  kExplicit,  // joint torques from the state at the start of the step (no rows, conditionally stable)
+};
+
+struct ElasticJoint {
+  int link = 0;                                        // multibody link index of the child (spherical joint)
+  Eigen::Vector3d stiffness = Eigen::Vector3d::Zero();  // K per child-frame axis, N m / rad
+  Eigen::Vector3d damping = Eigen::Vector3d::Zero();    // C per child-frame axis, N m s / rad
+};
+
+// theta = log(R(q)) for Bullet's (x, y, z, w) joint quaternion, rad, |theta| <= pi.
+Eigen::Vector3d JointRotationVector(const btScalar* quat_xyzw);
+// Jr^-1(theta): theta' = Jr^-1 omega (omega in the child frame).
+Eigen::Matrix3d InverseRightJacobian(const Eigen::Vector3d& theta);
+
+class JointSprings : public btMultiBodyConstraint {
+ public:
+  JointSprings(btMultiBody* body, std::vector<ElasticJoint> joints, SpringMode mode);
+
+  SpringMode mode() const { return mode_; }
+  const std::vector<ElasticJoint>& joints() const { return joints_; }
+
+  // Explicit mode: add -Jr^-T (K theta + C theta') to the joint torques; call before each step.
+  // Implicit mode: no-op (the rows do the work once the constraint is added to the world).
+  void ApplyExplicitTorques();
+  // Elastic energy 1/2 sum K_r theta_r^2, J.
+  double ElasticEnergy() const;
+
+  // btMultiBodyConstraint
+  void finalizeMultiDof() override;
+  int getIslandIdA() const override;
+  int getIslandIdB() const override;
+  void createConstraintRows(btMultiBodyConstraintArray& constraintRows,
+                            btMultiBodyJacobianData& data,
+                            const btContactSolverInfo& infoGlobal) override;
+  void debugDraw(class btIDebugDraw*) override {}
+
+ private:
+  std::vector<ElasticJoint> joints_;
+  SpringMode mode_;
+  std::vector<btScalar> jacobian_;  // scratch row, 6 + dofs
+  double last_dt_ = 0;              // s; warm start only while the step size is unchanged
+};
+
+}  // namespace capsim::tether

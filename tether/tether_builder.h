@@ -1,0 +1,115 @@
+#pragma once
+// Builds the tether (N rigid links, elastic spherical joints from tether_params.h) ending in the
+// capsule as one btMultiBody, with its colliders, and adds it to a btMultiBodyDynamicsWorld.
+//
+// Layout. The tether leaves the anchor frame along its +x, straight, length L. Tether link k
+// (0..N-1) has its frame Kk at its centre (= COM), Kx along the tether. Joint j (0..N) sits at
+// x_j = j l: j = 0 the clamp (only with a clamped root), j = N the tether-capsule joint at the
+// capsule's rear point (its axis point -length/2 along Cz from the capsule centre C). At rest the
+// capsule's heading Cz continues the tether's Kx (R_KC = Ry(+90 deg)); a capsule posed otherwise
+// starts with that joint deflected.
+//   clamped root: fixed base at the anchor (no mass), links 0..N-1 = tether links, link N = capsule.
+//   free root:    floating base = tether link 0, links 0..N-2 = tether links 1..N-1, link N-1 = capsule.
+//
+// Collision (reference/physics.md): the tether and the capsule collide with static geometry only
+// (explicit group and mask; never with each other or themselves). Tether links are capsule shapes
+// of the tether radius (their margin is that radius, so no extra margin); the capsule is a capsule
+// shape of the shell radius. Contacts are only turned into solver rows within contact_threshold.
+// Every body: linear/angular damping 0, max coordinate velocity raised, never sleeps.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <bullet/BulletDynamics/Featherstone/btMultiBody.h>
+#include <bullet/BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <bullet/BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+
+#include "tether/joint_springs.h"
+#include "tether/tether_params.h"
+
+namespace capsim::tether {
+
+// Collision filter groups shared by the world (Bullet groups are bit masks).
+constexpr int kGroupStatic = 1 << 6;
+constexpr int kGroupTether = 1 << 7;
+constexpr int kGroupCapsule = 1 << 8;
+
+struct CapsuleBody {
+  double radius = 0.010;   // shell radius, m
+  double length = 0.022;   // shell length including the rounded ends, m
+  double mass = 0.005;     // kg
+  Eigen::Vector3d inertia = Eigen::Vector3d::Zero();  // principal moments about the COM in C, kg m^2; zero: solid capsule
+  double friction = 0.3;   // Coulomb coefficient
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  // initial pose, C at the COM, Cz = heading
+};
+
+// Principal moments (I_xx, I_yy, I_zz) of a uniform solid capsule (cylinder + two hemispheres)
+// along Cz about its centre, kg m^2.
+Eigen::Vector3d SolidCapsuleInertia(double radius, double length, double mass);
+
+struct TetherBuildOptions {
+  SpringMode spring_mode = SpringMode::kImplicit;
+  bool anchor_fixed = true;              // clamped root (true) or free root
+  double max_coordinate_velocity = 1e3;  // rad/s, m/s (Bullet's default of 100 clamps silently)
+  double contact_threshold = 1e-3;       // m: manifold points farther apart make no solver rows
+  bool tether_collides = true;           // false: only the capsule touches static geometry
+  double capsule_tolerance = 1e-3;       // m: allowed gap between the tether end and the capsule rear
+};
+
+class TetherBody {
+ public:
+  ~TetherBody();
+  TetherBody(const TetherBody&) = delete;
+  TetherBody& operator=(const TetherBody&) = delete;
+
+  btMultiBody* multibody() const { return body_.get(); }
+  JointSprings* springs() const { return springs_.get(); }
+  const TetherDiscretization& discretization() const { return disc_; }
+  int links() const { return disc_.links; }
+  bool anchor_fixed() const { return anchor_fixed_; }
+  bool has_capsule() const { return capsule_link_ >= 0; }
+  int capsule_link() const { return capsule_link_; }  // multibody link index of the capsule, -1 if none
+  // multibody link index of tether link k (0..N-1); -1 for the base (free root, k = 0).
+  int TetherLinkIndex(int k) const { return anchor_fixed_ ? k : k - 1; }
+  const btCollisionObject* capsule_collider() const;
+
+  // World poses and velocities (COM frames) of tether link k or of the capsule.
+  Eigen::Isometry3d LinkPose(int multibody_link) const;  // -1: base
+  // Kinetic energy of every moving link, J.
+  double KineticEnergy() const;
+  // Gravity potential sum m g . p relative to z = 0 for gravity g, J (=-sum m g.p).
+  double GravityEnergy(const Eigen::Vector3d& gravity) const;
+  double ElasticEnergy() const { return springs_->ElasticEnergy(); }
+
+  // Adds body, colliders and (implicit mode) the spring rows to the world; removed in the destructor.
+  void AddToWorld(btMultiBodyDynamicsWorld* world);
+
+ private:
+  friend std::unique_ptr<TetherBody> BuildTether(const TetherParams&, const CapsuleBody*,
+                                                 const Eigen::Isometry3d&,
+                                                 const TetherBuildOptions&, std::string*);
+  TetherBody() = default;
+
+  TetherDiscretization disc_;
+  bool anchor_fixed_ = true;
+  int capsule_link_ = -1;
+  double friction_ = 0.3;
+  TetherBuildOptions options_;
+  btMultiBodyDynamicsWorld* world_ = nullptr;
+  std::unique_ptr<btMultiBody> body_;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes_;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders_;
+  std::vector<int> collider_groups_;
+  std::unique_ptr<JointSprings> springs_;
+};
+
+// X_WR: the anchor frame (tether root, tether along +x). capsule may be null (tether alone, e.g.
+// beam tests: then joint N does not exist). Returns null and sets *error (one line naming the
+// field) if params are invalid or the capsule rear is farther than capsule_tolerance from the
+// tether end.
+std::unique_ptr<TetherBody> BuildTether(const TetherParams& params, const CapsuleBody* capsule,
+                                        const Eigen::Isometry3d& X_WR,
+                                        const TetherBuildOptions& options, std::string* error);
+
+}  // namespace capsim::tether

@@ -18,14 +18,19 @@ struct PoseSpec {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Vector3d rpy = Eigen::Vector3d::Zero();
   Eigen::Isometry3d ToIsometry() const;
+  static PoseSpec FromIsometry(const Eigen::Isometry3d& X);  // rpy in (-pi, pi], pitch in [-pi/2, pi/2]
 };
 
 struct ArmSpec {
   std::string urdf;                 // absolute path after loading (scene paths resolve to the file)
   PoseSpec base;                    // X_WA
   Eigen::VectorXd q0;               // initial joints, rad (size = URDF joints)
-  PoseSpec epm_mount;               // X_TE: EPM centre on the flange; default: Ez perpendicular to flange axis
+  PoseSpec epm_mount;               // X_TE: EPM centre on the flange; default (key absent): the URDF's EPM mount (Ez perpendicular to the flange axis)
   double joint_speed_limit = 0;     // rad/s applied to every joint if > 0 (else the URDF's limits)
+  // Optional tighter joint position limits [lower, upper] (rad), one per joint (empty: the URDF's),
+  // e.g. to keep the elbow up as in the paper's Fig. 3. The loader checks lower < upper, that they
+  // lie within the URDF's limits, and that q0 lies within them.
+  std::vector<Eigen::Vector2d> joint_limits;
 };
 
 struct CapsuleSpec {
@@ -37,6 +42,8 @@ struct CapsuleSpec {
   magnetics::CylinderMagnet magnet = magnetics::kPaperCapsule;  // magnetized along Cz (the heading)
   double friction = 0.3;            // Coulomb coefficient against barriers and floor
   PoseSpec initial;                 // X_WC at t = 0 (Cz = heading)
+  std::string mesh;                 // visual mesh (absolute path after loading); empty: a primitive
+  Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();  // mesh units to m, per axis (as URDF scale)
 };
 
 struct TetherSpec {
@@ -50,6 +57,8 @@ struct TetherSpec {
   double friction = 0.3;            // Coulomb coefficient
   PoseSpec anchor;                  // pose of the tether root; the tether leaves along the anchor's +x
   bool anchor_fixed = true;         // true: root clamped at the anchor; false: free end (slides through barriers/posts)
+  std::string mesh;                 // visual mesh of one link (absolute path after loading); empty: a primitive
+  Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();  // mesh units to m, per axis (as URDF scale)
 };
 
 struct BoxSpec {
@@ -96,7 +105,9 @@ struct Scene {
   magnetics::CylinderMagnet epm = magnetics::kPaperEpm;
   CapsuleSpec capsule;
   TetherSpec tether;
-  BoxSpec floor;                    // static ground box
+  // Static ground box; default: 2 m x 2 m x 0.1 m with its top face at z = 0.
+  BoxSpec floor{"floor", PoseSpec{Eigen::Vector3d(0, 0, -0.05), Eigen::Vector3d::Zero()},
+                Eigen::Vector3d(2, 2, 0.1), 0.3};
   std::vector<BoxSpec> barriers;    // static boxes
   PhysicsSpec physics;
   MagneticsSpec magnetics;

@@ -1,0 +1,22 @@
+// The table of scene sections (see scene_sections.h).
+#include "sim/scene_sections.h"
+
+namespace capsim::sim {
+
+const std::vector<SceneSection>& SceneSections() {
+  static const std::vector<SceneSection> sections = {
+      {"arm", ParseArmSection},
+      {"epm", ParseEpmSection},
+      {"capsule", ParseCapsuleSection},
+      {"tether", ParseTetherSection},
+      {"floor", ParseFloorSection},
+      {"barriers", ParseBarriersSection},
+      {"physics", ParsePhysicsSection},
+      {"magnetics", ParseMagneticsSection},
+      {"run", ParseRunSection},
+      {"script", ParseScriptSection},
+  };
+  return sections;
+}
+
+}  // namespace capsim::sim

@@ -1,0 +1,146 @@
+#pragma once
+// The closed-loop magnetic controller of paper Section III, with the signs of
+// reference/controller.md, stepped at the control rate (100 Hz by default):
+//   e_p = p_des - p_c (world-z part zeroed),  e_o = h_c x h_des
+//   w_dot_des = [k_p e_p; k_o e_o]                                            (eq. 19)
+//   x_dot = w_dot_des - J_F [p_c_dot; 0; h_c_dot]        (capsule-motion feed-forward, eq. 22)
+//   q_dot = J_FA^# x_dot + (I - J_FA^+ J_FA) k_null W_J (q_des - q)          (eqs. 25-28)
+// with J_FA^# the weighted damped inverse (task weights W_x, Chan-Dubey joint weights W_q), then
+// a force limit (EPM motion may not raise |f| above max_force), a uniform scale to the joint
+// speed limits (keeps the direction of the commanded wrench rate), q_cmd += q_dot dt and a clamp
+// to the joint limits. Inputs: the capsule pose estimate (low-pass filtered here) and the
+// measured joint angles; output: joint targets for the servo, with a status.
+// Parameters are validated once at construction; Step never throws and never allocates.
+#include <string>
+
+#include <Eigen/Core>
+
+#include "controller/actuator_jacobian.h"
+#include "controller/joint_limit_weights.h"
+#include "controller/kinematic_chain.h"
+#include "controller/null_space.h"
+#include "controller/pose_filter.h"
+#include "controller/trajectory.h"
+#include "controller/weighted_dls.h"
+#include "magnetics/wrench.h"
+
+namespace capsim::controller {
+
+enum class ControlStatus {
+  kOk,
+  kSingular,        // s_min / s_max of the weighted J_FA below singular_ratio (damped step taken)
+  kJointLimit,      // a joint target was clamped to its position limit (step taken)
+  kForceLimit,      // predicted |f| >= max_force: the EPM motion was kept from raising it
+  kWeakCoupling,    // predicted |f| < min_coupling_force or |p| > max_coupling_distance: hold
+  kInvalidInput,    // non-finite or inconsistent pose / joints / desired pose: hold
+  kInvalidConfig,   // the loop was built from invalid parameters (see ControlLoop::error): hold
+};
+const char* ControlStatusName(ControlStatus status);
+
+// J_FA has rank <= 5 (the torque about the heading is always zero), so the smallest task singular
+// value is the 5th.
+inline DampingParams DefaultControlDamping() {
+  DampingParams damping;
+  damping.task_rank = 5;
+  return damping;
+}
+
+struct ControlParams {
+  double rate = 100;                                        // control rate, Hz, > 0
+  magnetics::WrenchModel model = magnetics::WrenchModel::kDipole;  // kDipole or kExactPoint
+  double k_p = 0;   // position gain: f_dot_des = k_p e_p, N/(m s), > 0
+  double k_o = 0;   // heading gain: tau_dot_des = k_o e_o, N m/s, > 0
+  // diagonal of W_x: force rows (1/(N/s)^2) then torque rows (1/(N m/s)^2), > 0. The paper weights
+  // the torque rows higher so that the capsule turns toward its path before it is dragged.
+  Vector6d w_x = Vector6d::Ones();
+  DampingParams damping = DefaultControlDamping();
+  bool joint_limit_weighting = true;  // Chan-Dubey W_q; false gives W_q = I
+  double joint_limit_margin = 0.01;   // rad, > 0: q_cmd stays this far inside the chain's limits
+  // per-joint speed limits, rad/s, > 0 and <= the chain's max_velocity; empty: the chain's
+  Eigen::VectorXd max_joint_speed;
+  PostureTask posture;                // null-space posture task; vectors may be empty if k_null = 0
+  PoseFilterParams filter;            // low-pass filter on the pose feedback
+  double feed_forward_gain = 1;       // scale of the capsule-motion term, [0, 1]
+  double singular_ratio = 1e-4;       // (0, 1): threshold on s_task_min / s_max of weighted J_FA
+  double min_coupling_force = 0;      // N, >= 0
+  double max_coupling_distance = 1e300;  // |p_c - p_a| limit, m, > 0
+  double max_force = 1e300;           // N, > 0: safety limit on the predicted |f|
+};
+
+// "" when params fit the chain and magnets, else a one-line reason naming the field
+// ("control.k_p: expected a finite gain > 0, got -1").
+std::string ValidateControlParams(const ControlParams& params, const KinematicChain& chain,
+                                  const magnetics::MagnetPair& magnets);
+
+struct PoseMeasurement {
+  double time = 0;                                   // s, increasing from step to step
+  Eigen::Vector3d p_c = Eigen::Vector3d::Zero();     // capsule magnet centre, m, W
+  Eigen::Vector3d h_c = Eigen::Vector3d::UnitX();    // capsule heading (magnetization), W
+};
+
+struct ControlOutput {
+  ControlStatus status = ControlStatus::kInvalidConfig;
+  const char* message = "";         // one line naming the cause; static storage
+  Eigen::VectorXd q_cmd;            // joint targets, rad (n)
+  Eigen::VectorXd q_dot;            // commanded joint rate after all limits, rad/s (n)
+  bool joint_limited = false;       // a target was clamped to a position limit
+  bool speed_limited = false;       // q_dot was scaled down to the speed limits
+  bool singular = false;
+  bool force_limited = false;
+  FilteredPose pose;                // filtered capsule pose used this step
+  magnetics::Wrench wrench{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  // predicted, W
+  Eigen::Vector3d e_p = Eigen::Vector3d::Zero();  // m, W
+  Eigen::Vector3d e_o = Eigen::Vector3d::Zero();  // h_c x h_des
+  Vector6d w_dot_des = Vector6d::Zero();          // commanded wrench rate [N/s; N m/s]
+  Vector6d x_dot = Vector6d::Zero();              // task given to the inverse (after feed-forward)
+  Vector6d w_dot_pred = Vector6d::Zero();         // J_FA q_dot + J_F [p_c_dot; 0; h_c_dot]
+  double sigma_max = 0;                           // singular values of the weighted J_FA
+  double sigma_task_min = 0;
+  double lambda = 0;                              // damping used
+};
+
+class ControlLoop {
+ public:
+  // Copies everything; validates once. On invalid input ok() is false and Step holds.
+  ControlLoop(const ControlParams& params, const KinematicChain& chain,
+              const magnetics::MagnetPair& magnets);
+
+  bool ok() const { return error_.empty(); }
+  const std::string& error() const { return error_; }
+  double dt() const { return dt_; }  // 1 / rate, s
+  int dof() const { return n_; }
+
+  // Forgets the filter and the joint target; the next valid Step starts from q_meas.
+  void Reset();
+
+  // One control period. q_meas: measured joint angles (n, rad). desired: the trajectory sample at
+  // pose.time. The returned reference stays valid until the next call. On kWeakCoupling,
+  // kInvalidInput and kInvalidConfig the joint targets hold (q_dot = 0).
+  const ControlOutput& Step(const PoseMeasurement& pose, const Eigen::VectorXd& q_meas,
+                            const TrajectorySample& desired);
+
+ private:
+  const ControlOutput& Hold(ControlStatus status, const char* message);
+
+  ControlParams params_;
+  KinematicChain chain_;
+  magnetics::MagnetPair magnets_;
+  std::string error_;
+  int n_ = 0;
+  double dt_ = 0.01;
+  // limits of q_cmd (margin applied) and speed limits
+  Eigen::VectorXd q_min_, q_max_, weight_lower_, weight_upper_, speed_limit_;
+  bool has_q_cmd_ = false;
+
+  PoseFilter filter_;
+  JointLimitWeights limit_weights_;
+  WeightedDls dls_;
+  NullSpacePosture posture_;
+  ControlOutput out_;
+
+  // scratch, sized at construction
+  Eigen::MatrixXd J_R_, J_A_, J_FA_;
+  Eigen::VectorXd w_q_inv_, q_dot_, q_next_;
+};
+
+}  // namespace capsim::controller

@@ -51,8 +51,4 @@ Wrench CalcExactWrench(const MagnetPair& magnets, const Eigen::Vector3d& p,
   return Wrench{scale * f, scale * tau};
 }
 
-Wrench CalcReactionOnEpm(const Eigen::Vector3d& p, const Wrench& on_capsule) {
-  return Wrench{-on_capsule.force, -on_capsule.torque - p.cross(on_capsule.force)};
-}
-
 }  // namespace capsim::magnetics

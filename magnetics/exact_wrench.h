@@ -10,7 +10,8 @@
 // relative of a converged grid at a 3.6 mm gap (tests/magnetics/wrench_exact_test.cc).
 // World frame; p = p_c - p_a (m). Linear in mc_hat (|M| scales with |mc_hat|, the axis is its
 // direction); B_EPM is B_W(x, ma_hat) of wrench_epm_field.h. Never throws, never allocates.
-// The capsule magnet must lie outside the EPM (ValidateWrenchInput).
+// The capsule magnet must lie outside the EPM (ValidateWrenchInput). Reaction on the EPM:
+// magnetics/wrench_reaction.h.
 #include <Eigen/Core>
 
 #include "magnetics/wrench.h"
@@ -25,11 +26,5 @@ inline constexpr int kMaxExactAzimuthalNodes = 1024;
 // clamped to [1, kMaxExactAxialNodes] and [3, kMaxExactAzimuthalNodes].
 Wrench CalcExactWrench(const MagnetPair& magnets, const Eigen::Vector3d& p,
                        const Eigen::Vector3d& ma_hat, const Eigen::Vector3d& mc_hat);
-
-// Newton's third law for any of the models: given the wrench on the capsule (torque about the
-// capsule magnet centre) and p = p_c - p_a, the wrench on the EPM with force -f and torque about the
-// EPM centre -tau - p x f (total linear and angular momentum of two magnets in each other's static
-// fields are conserved). The physics world applies it to the body carrying the EPM.
-Wrench CalcReactionOnEpm(const Eigen::Vector3d& p, const Wrench& on_capsule);
 
 }  // namespace capsim::magnetics

@@ -12,26 +12,29 @@ GaussLegendreRule MakeGaussLegendreRule(int n) {
   GaussLegendreRule rule;
   n = std::clamp(n, 1, kMaxGaussLegendreNodes);
   rule.n = n;
+  // P_n(x) and P_n'(x) by the recurrence; (x^2 - 1) P_n' = n (x P_n - P_{n-1})
+  auto legendre = [n](double x, double* pn, double* dpn) {
+    double p0 = 1, p1 = x;
+    for (int k = 2; k <= n; ++k) {
+      const double p2 = ((2 * k - 1) * x * p1 - (k - 1) * p0) / k;
+      p0 = p1;
+      p1 = p2;
+    }
+    *pn = p1;
+    *dpn = n * (x * p1 - p0) / (x * x - 1);
+  };
   for (int i = 0; i < (n + 1) / 2; ++i) {
     double x = std::cos(kPi * (i + 0.75) / (n + 0.5));
-    double dp = 1;
+    double pn, dpn;
     // Newton converges quadratically from this guess; 100 is a safety bound, ~5 iterations are used
     for (int it = 0; it < 100; ++it) {
-      double p0 = 1, p1 = x;
-      for (int k = 2; k <= n; ++k) {
-        const double p2 = ((2 * k - 1) * x * p1 - (k - 1) * p0) / k;
-        p0 = p1;
-        p1 = p2;
-      }
-      // P_n = p1 (P_1 = x for n = 1), P_n' from (x^2 - 1) P_n' = n (x P_n - P_{n-1})
-      const double pn = n == 1 ? x : p1;
-      const double pnm1 = n == 1 ? 1 : p0;
-      dp = n * (x * pn - pnm1) / (x * x - 1);
-      const double dx = pn / dp;
+      legendre(x, &pn, &dpn);
+      const double dx = pn / dpn;
       x -= dx;
       if (std::abs(dx) <= 1e-16) break;
     }
-    const double w = 2 / ((1 - x * x) * dp * dp);
+    legendre(x, &pn, &dpn);  // the weight needs P_n' at the converged node
+    const double w = 2 / ((1 - x * x) * dpn * dpn);
     rule.x[n - 1 - i] = x;
     rule.w[n - 1 - i] = w;
     rule.x[i] = -x;

@@ -1,0 +1,66 @@
+#pragma once
+// Shared set-up of the controller tests: the RV-6SDL from robot.md's DH table (controller/dh_table.h,
+// no URDF) with the default EPM mount, and a nominal working pose like the paper's: capsule on a
+// horizontal barrier, heading +x, EPM 0.12 m above it with its magnetization along -x, so the field
+// at the capsule is along +x (aligned with the capsule) and the force attracts it upward.
+#include <cmath>
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include "controller/actuator_jacobian.h"
+#include "controller/dh_table.h"
+#include "controller/inverse_kinematics.h"
+#include "controller/kinematic_chain.h"
+#include "magnetics/wrench.h"
+
+namespace capsim::controller::test {
+
+inline KinematicChain MakeTestArm() { return MakeChainFromDh(Rv6sdlDhTable(), DefaultEpmMount()); }
+
+struct NominalPose {
+  KinematicChain chain;
+  Eigen::VectorXd q;                                          // rad
+  Eigen::Vector3d p_c = Eigen::Vector3d(0.45, 0.0, 0.05);     // capsule magnet centre, m, W
+  Eigen::Vector3d h_c = Eigen::Vector3d::UnitX();             // capsule heading
+  Eigen::Vector3d p_a;                                        // EPM centre, m, W
+  Eigen::Vector3d ma;                                         // EPM magnetization direction
+};
+
+// EPM at p_c + (0, 0, height) with Ez = -x, elbow up. Fails the calling test if IK does not
+// converge.
+inline NominalPose MakeNominalPose(double height = 0.12) {
+  NominalPose pose;
+  pose.chain = MakeTestArm();
+  EpmTarget target;
+  target.p_WEo = pose.p_c + Eigen::Vector3d(0, 0, height);
+  target.ez_W = -Eigen::Vector3d::UnitX();
+  IkOptions options;
+  options.restarts = 8;
+  Eigen::VectorXd seed(6);
+  seed << 0, 0.3, 1.2, 0, 1.2, 0;
+  const IkResult ik = SolveEpmIk(pose.chain, target, seed, options);
+  EXPECT_EQ(ik.status, IkStatus::kConverged) << ik.message;
+  pose.q = ik.q;
+  const Eigen::Isometry3d X_WE = CalcEpmPose(pose.chain, pose.q);
+  pose.p_a = X_WE.translation();
+  pose.ma = X_WE.linear().col(2);
+  return pose;
+}
+
+inline Vector6d Stack(const magnetics::Wrench& w) {
+  Vector6d v;
+  v << w.force, w.torque;
+  return v;
+}
+
+// Wrench on a fixed capsule (p_c, mc) from the EPM at joint angles q.
+inline Vector6d WrenchAtJoints(magnetics::WrenchModel model, const KinematicChain& chain,
+                               const Eigen::VectorXd& q, const Eigen::Vector3d& p_c,
+                               const Eigen::Vector3d& mc) {
+  const Eigen::Isometry3d X_WE = CalcEpmPose(chain, q);
+  return Stack(magnetics::CalcWrench(model, magnetics::MagnetPair(), p_c - X_WE.translation(),
+                                     X_WE.linear().col(2), mc));
+}
+
+}  // namespace capsim::controller::test

@@ -169,7 +169,7 @@ f 4 1 5 8
   block.geometry.kind = Geometry::Kind::kMesh;
   block.geometry.mesh = path;
   block.geometry.scale = Eigen::Vector3d::Constant(0.001);
-  const Eigen::Vector3d p_WGo(-0.04, 0.06, 0.0);
+  const Eigen::Vector3d p_WGo(0.03, -0.08, 0.0);  // in front of the box, unoccluded
   block.X_WG.translation() = p_WGo;
   block.color = {0.0f, 1.0f, 0.0f};
   frame.items.push_back(block);

@@ -88,8 +88,10 @@ inline const char* BlockName(int row, int col) {
   return names[row / 3][col / 3];
 }
 
+// |a - b| / max(|a|, |b|); 0 when both are zero (e.g. the torque in an aligned pose).
 inline double RelativeError(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return (a - b).norm() / std::max(a.norm(), b.norm());
+  const double scale = std::max(a.norm(), b.norm());
+  return scale == 0 ? 0 : (a - b).norm() / scale;
 }
 
 // Worst BlockRelativeError of each of the six blocks (row-major F_p .. T_mc) between the analytic J_F

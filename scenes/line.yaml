@@ -1,0 +1,99 @@
+# The paper's first experiment (Taddese et al. 2016, Section IV; reference/controller.md):
+# the capsule follows a straight line of 0.4 m starting near x = 0.2 m, heading along the path,
+# pressed from below against a horizontal barrier by the EPM's attraction, with its tether passing
+# through a constraint near the start of the path. SI units; angles in rad.
+#
+# Shared geometry (line.yaml, sine.yaml and drag.yaml keep it identical; a test checks it):
+#   world z up; floor top at z = 0; barrier plate underside at z = 0.030 (5 mm thick);
+#   capsule (20 mm diameter) centre at z = 0.020, touching the plate; path in the plane z = 0.020;
+#   EPM centre 0.100 m above the capsule (z = 0.120), magnetization horizontal along -x, so the
+#   field below it, in its mid-plane, points along +x: the capsule's heading.
+#
+# This file describes the world, magnets, tether, physics and run. The closed loop comes with the
+# controller issue (issue 5), which adds its own sections here:
+#   control:       rate 100 Hz, gains K_p and K_o, task weights W_x favouring heading, damping,
+#                  null-space posture (elbow up, q0 below), trajectory: line from (0.2, 0) to (0.6, 0)
+#                  at z = 0.020, heading tangent (+x)
+#   localization:  mode truth-plus-noise, noise 0.006 m (the paper's 6 mm standard deviation)
+#   expect:        the paper's simulated figures as bounds: lateral deviation mean <= 1.1 mm,
+#                  max <= 5.2 mm (4 trials)
+
+arm:
+  urdf: ../urdf/rv6sdl.urdf
+  # Beside the workspace, facing it (+y): every point of the line and of the sine (amplitude
+  # 5.5 cm) is reachable with the EPM above it, >= 0.73 rad from every joint limit, elbow up
+  # (tests/sim/scene_loader_test.cc, ScenePathsAreReachableWithTheEpmAboveThem).
+  base: {position: [0.4, -0.6, 0.0], rpy: [0.0, 0.0, 1.5707963267948966]}
+  # EPM centre at (0.2, 0, 0.12), Ez = -x world, flange axis pointing down (IK of the URDF chain).
+  q0: [0.321750554, 0.770547685, 1.897619224, 0.0, 0.473425745, 1.892546881]
+  # the URDF's mount: EPM centre 0.085 m out along the flange axis, Ez perpendicular to it
+  epm_mount: {position: [0.0, 0.0, 0.085], rpy: [0.0, 1.5707963267948966, 0.0]}
+  joint_speed_limit: 0.5      # rad/s, a low speed override as in the lab (robot.md)
+
+epm:                          # N52, 4 in x 4 in, axial (reference/magnetics.md)
+  radius: 0.0508
+  length: 0.1016
+  remanence: 1.48
+
+capsule:
+  radius: 0.010               # 20 mm diameter
+  length: 0.022               # 22 mm including the rounded ends
+  mass: 0.012                 # kg: the N52 magnet alone is 8.1 g (7500 kg/m^3), plus shell and electronics
+  inertia: [0, 0, 0]          # solid capsule of that mass
+  magnet_offset: [0, 0, 0]
+  magnet: {radius: 0.00555625, length: 0.0111125, remanence: 1.48}   # K&J D77-N52
+  friction: 0.3
+  initial: {position: [0.2, 0.0, 0.020], rpy: [0.0, 1.5707963267948966, 0.0]}   # Cz = +x
+  mesh: ../urdf/meshes/capsule.obj
+  mesh_scale: [0.001, 0.001, 0.001]
+
+tether:
+  # Laid straight along +x from the root to the capsule's rear end (x = 0.189), passing between
+  # the two posts at x = 0.10 (the paper's constraint). The root is free (anchor_fixed: false):
+  # as in the paper, the tether slides through the constraint and is dragged along behind the
+  # capsule; a clamp would pull taut after (length - 0.6 m) of travel and hold the capsule back.
+  links: 30                   # 20 mm links
+  length: 0.6                 # enough for 0.4 m of travel with the root still behind the posts
+  diameter: 0.006
+  mass: 0.020                 # about 1200 kg/m^3 over the 6 mm section
+  bending_stiffness: 1.0e-4   # EI, N m^2 (soft silicone tube with wires)
+  torsional_stiffness: 6.7e-5 # GJ, N m^2 = EI / (1 + nu), nu ~ 0.5
+  damping: 1.0e-5             # N m^2 s: c = damping / l, c / k = 0.1 s per joint
+  friction: 0.3
+  anchor: {position: [-0.411, 0.0, 0.020], rpy: [0.0, 0.0, 0.0]}
+  anchor_fixed: false
+  mesh: ../urdf/meshes/tether_link.obj
+  mesh_scale: [0.001, 0.001, 0.001]
+
+floor:                        # top face at z = 0
+  name: floor
+  pose: {position: [0.0, 0.0, -0.05]}
+  size: [2.0, 2.0, 0.1]
+  friction: 0.5
+
+barriers:
+  - name: plate               # underside at z = 0.030, 5 mm thick, spanning the workspace
+    pose: {position: [0.4, 0.0, 0.0325]}
+    size: [0.8, 0.4, 0.005]
+    friction: 0.3
+  - name: post_left           # the tether constraint: a 10 mm gap between two posts at x = 0.10,
+    pose: {position: [0.10, 0.010, 0.015]}   # floor to plate, so the tether cannot leave it
+    size: [0.010, 0.010, 0.030]
+    friction: 0.2
+  - name: post_right
+    pose: {position: [0.10, -0.010, 0.015]}
+    size: [0.010, 0.010, 0.030]
+    friction: 0.2
+
+physics:
+  dt: 0.001
+  gravity: [0, 0, -9.81]
+  solver_iterations: 50
+
+magnetics:
+  model: exact-point          # --set magnetics.model=dipole reproduces the paper's Gazebo plug-in
+
+run:
+  duration: 45.0              # s; the controller issue sets the path speed (0.4 m at ~1 cm/s)
+  seed: 1
+  log_rate: 100

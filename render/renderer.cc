@@ -35,6 +35,8 @@ void MultMatrix(const Eigen::Isometry3d& X) {
   glMultMatrixd(m.data());
 }
 
+constexpr std::size_t kMaxDisplayLists = 4096;
+
 bool PositiveFinite(double v) { return std::isfinite(v) && v > 0.0; }
 
 bool IsRigid(const Eigen::Isometry3d& X) {
@@ -69,8 +71,13 @@ Renderer::Renderer(const RenderOptions& options, MeshCache* meshes)
       meshes_(meshes == nullptr ? own_meshes_.get() : meshes) {}
 
 Renderer::~Renderer() {
-  context_.MakeCurrent();
-  for (const auto& [key, list] : lists_) glDeleteLists(list, 1);
+  // the context's destruction frees its lists anyway; deleting them first only matters if Mesa
+  // shares display lists between contexts, so a failure here is ignored
+  try {
+    context_.MakeCurrent();
+    for (const auto& [key, list] : lists_) glDeleteLists(list, 1);
+  } catch (const RenderError&) {
+  }
 }
 
 void Renderer::ValidateFrame(const RenderFrame& frame) {
@@ -125,6 +132,12 @@ void Renderer::ValidateFrame(const RenderFrame& frame) {
 }
 
 unsigned Renderer::PrimitiveList(const std::string& key, const TriangleMesh& mesh) {
+  // sizes that change every frame (a scene animating a box's size) would otherwise grow the cache
+  // without bound; a run's fixed set of shapes is far below this
+  if (lists_.size() >= kMaxDisplayLists) {
+    for (const auto& [old_key, old_list] : lists_) glDeleteLists(old_list, 1);
+    lists_.clear();
+  }
   const unsigned list = glGenLists(1);
   if (list == 0) throw RenderError("OpenGL: cannot allocate a display list for " + key);
   glEnableClientState(GL_VERTEX_ARRAY);

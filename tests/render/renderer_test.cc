@@ -289,3 +289,28 @@ TEST(Renderer, RejectsBadItemsNamingThem) {
 
 }  // namespace
 }  // namespace capsim::render
+
+namespace capsim::render {
+namespace {
+
+// The project's capsule visual mesh (urdf/meshes/capsule.obj, metres, centred, axis z) drawn at a
+// known pose lands where the camera projects its centre, as the primitive capsule does.
+TEST(Renderer, ProjectCapsuleMeshLandsWhereProjected) {
+  const std::string path = std::string(CAPSIM_SOURCE_DIR) + "/urdf/meshes/capsule.obj";
+  if (!testing::FileExists(path)) GTEST_SKIP() << path << " does not exist yet";
+  RenderFrame frame = KnownScene();
+  frame.items[1].geometry = Geometry{};
+  frame.items[1].geometry.kind = Geometry::Kind::kMesh;
+  frame.items[1].geometry.mesh = path;
+  Renderer renderer(SmallOptions());
+  const Camera camera = TestCamera();
+  Eigen::Vector2d centroid;
+  ASSERT_GT(testing::PixelCentroid(renderer.Render(frame, camera), IsRed, &centroid), 40);
+  const Eigen::Vector3d p_WGo = frame.items[1].X_WG.translation();
+  const auto expected = ProjectToPixel(camera, kWidth, kHeight, p_WGo);
+  EXPECT_NEAR(centroid.x(), expected->x(), kCentroidTolPixels);
+  EXPECT_NEAR(centroid.y(), expected->y(), kCentroidTolPixels);
+}
+
+}  // namespace
+}  // namespace capsim::render

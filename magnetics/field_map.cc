@@ -11,6 +11,7 @@
 #include "magnetics/field_map.h"
 
 #include <cmath>
+#include <cstdio>
 #include <new>
 #include <utility>
 
@@ -26,6 +27,13 @@ constexpr double kSheetTouchTolerance = 1e-9;
 struct HermiteBasis {
   double v0, v1, d0, d1;  // V_0, V_1, h D_0, h D_1 (derivative weights carry h)
 };
+
+// For messages: %g keeps them short ("1e-05", "1000001").
+std::string ShortNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.6g", v);
+  return buf;
+}
 
 inline HermiteBasis Basis(double t, double h) {
   const double t2 = t * t;
@@ -234,7 +242,7 @@ FieldMapStatus FieldMap::Lookup(const Eigen::Vector3d& p_EoQ_E, Eigen::Vector3d*
 
 std::string ValidateFieldMapSpec(const CylinderMagnet& magnet, const FieldMapGridSpec& grid) {
   auto bad = [](const char* field, const char* expected, double got) {
-    return std::string(field) + ": expected " + expected + ", got " + std::to_string(got);
+    return std::string(field) + ": expected " + expected + ", got " + ShortNumber(got);
   };
   if (!(std::isfinite(magnet.radius) && magnet.radius > 0)) {
     return bad("radius", "a finite value > 0 (m)", magnet.radius);
@@ -257,8 +265,8 @@ std::string ValidateFieldMapSpec(const CylinderMagnet& magnet, const FieldMapGri
   const double n_rho = std::ceil(grid.rho_max / grid.step) + 1;
   const double n_z = std::ceil(grid.z_max / grid.step) + 1;
   if (n_rho * n_z > static_cast<double>(kFieldMapMaxNodes)) {
-    return "step: " + std::to_string(grid.step) + " m gives " + std::to_string(n_rho) + " x " +
-           std::to_string(n_z) + " nodes, more than the limit of " +
+    return "step: " + ShortNumber(grid.step) + " m gives " + ShortNumber(n_rho) + " x " +
+           ShortNumber(n_z) + " nodes, more than the limit of " +
            std::to_string(kFieldMapMaxNodes) + "; expected a larger step";
   }
   return std::string();

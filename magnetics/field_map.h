@@ -112,8 +112,9 @@ class FieldMap {
   std::vector<std::uint8_t> cell_valid_;  // (n_rho - 1) * (n_z - 1)
 };
 
-// Upper bound on nodes per map, so a mistyped step cannot exhaust memory (about 1.3 GB of data).
-inline constexpr std::int64_t kFieldMapMaxNodes = 20'000'000;
+// Upper bound on nodes per map, so a mistyped step cannot exhaust memory (256 MB of data; a 0.25 mm
+// step over 0.5 m x 0.5 m fits).
+inline constexpr std::int64_t kFieldMapMaxNodes = 4'020'000;
 
 // Empty string when `magnet` and `grid` can make a map, else a one-line reason naming the field
 // ("step: expected a finite value > 0, got -1").

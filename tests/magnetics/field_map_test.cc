@@ -3,6 +3,8 @@
 // reference the map must reproduce.
 #include "magnetics/field_map.h"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -39,7 +41,10 @@ const FieldMap& EpmMap() {
   return map;
 }
 
-std::string TempPath(const std::string& name) { return ::testing::TempDir() + "capsim_" + name; }
+// ctest runs each test as its own process, possibly in parallel: the pid keeps their files apart.
+std::string TempPath(const std::string& name) {
+  return ::testing::TempDir() + "capsim_fmap_" + std::to_string(getpid()) + "_" + name;
+}
 
 std::string ReadAll(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -92,9 +92,8 @@ TEST(SineTrajectory, FollowsTheSineOfItsParameters) {
   EXPECT_FALSE(before.finished);
 }
 
-// The arc length of one wavelength of A sin(2 pi x / L) is 4 sqrt(L^2/(4 pi^2) + A^2) E(m) ... here
-// checked against a fine independent Simpson sum of |r'| over the whole path (1e5 panels,
-// error ~1e-14 m).
+// The sine's arc length is an elliptic integral; checked against an independent composite Simpson
+// sum of |r'| over the whole path (1e5 panels: truncation ~1e-16 m, roundoff ~1e-14 m; 1e-12 m).
 TEST(SineTrajectory, LengthIsTheArcLength) {
   const SineParams params = PaperSine();
   auto traj = MakeSine(params);

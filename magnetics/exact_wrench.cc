@@ -12,14 +12,30 @@
 #include "magnetics/wrench_epm_field.h"
 
 namespace capsim::magnetics {
+namespace {
+
+// Unit e1 normal to c, taken from the configuration itself (the part of p, else of a, normal to c) so
+// that the grid turns with a rotated configuration: the result is then rotation-covariant to
+// rounding, not merely to quadrature error. If both are parallel to c the configuration is
+// axisymmetric about c and any e1 gives the same integral.
+Eigen::Vector3d GridReference(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                              const Eigen::Vector3d& c) {
+  for (const Eigen::Vector3d& v : {p, a, Eigen::Vector3d(Eigen::Vector3d::UnitX()),
+                                   Eigen::Vector3d(Eigen::Vector3d::UnitY())}) {
+    const Eigen::Vector3d n = v - v.dot(c) * c;
+    if (n.squaredNorm() > 1e-20 * v.squaredNorm()) return n.normalized();
+  }
+  return Eigen::Vector3d::UnitZ();  // unreachable for unit c: X and Y cannot both be parallel to it
+}
+
+}  // namespace
 
 Wrench CalcExactWrench(const MagnetPair& magnets, const Eigen::Vector3d& p,
                        const Eigen::Vector3d& ma_hat, const Eigen::Vector3d& mc_hat) {
   const CylinderMagnet& cap = magnets.capsule;
   const double mc_norm = mc_hat.norm();
   const Eigen::Vector3d c = mc_hat / mc_norm;
-  const Eigen::Vector3d t0 = std::abs(c.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  const Eigen::Vector3d e1 = (t0 - t0.dot(c) * c).normalized();
+  const Eigen::Vector3d e1 = GridReference(p, ma_hat, c);
   const Eigen::Vector3d e2 = c.cross(e1);
 
   const GaussLegendreRule rule = MakeGaussLegendreRule(magnets.exact_axial_nodes);

@@ -4,23 +4,16 @@
 #include <algorithm>
 #include <string>
 
-#if __has_include("sim/chain_loader/urdf_chain_loader.h")
 #include "sim/chain_loader/urdf_chain_loader.h"
-#define CAPSIM_HAVE_CHAIN_LOADER 1
-#endif
 
 namespace capsim::sim {
 
 controller::KinematicChain LoadSceneChain(const Scene& scene) {
   controller::KinematicChain chain;
-#ifdef CAPSIM_HAVE_CHAIN_LOADER
   std::string error;
   if (!LoadUrdfChain(scene.arm.urdf, &chain, &error)) {
     throw SceneError(scene.file + ": arm.urdf: " + scene.arm.urdf + ": " + error);
   }
-#else
-  throw SceneError(scene.file + ": arm.urdf: the URDF chain loader is not built yet");
-#endif
   if (chain.joints.size() != scene.arm.joint_limits.size() || chain.dof() != scene.arm.q0.size()) {
     throw SceneError(scene.file + ": arm.urdf: " + scene.arm.urdf +
                      " changed since the scene was loaded (joint count)");

@@ -1,65 +1,16 @@
 // Scene section `arm`: the URDF (required), base pose, initial joints (required), EPM mount, joint
 // speed limit and optional tighter joint limits. The URDF is read here once, through the chain
-// loader, so that q0 and the limits are checked against the arm actually described, and every mesh
-// it names is checked to exist (mesh paths are relative to the URDF file).
-#include <filesystem>
-
-#include <console_bridge/console.h>
-#include <urdf_parser/urdf_parser.h>
-
+// loader (sim/chain_loader: six revolute joints up to the `epm` link, every mesh file present), so
+// that q0 and the limits are checked against the arm actually described.
 #include "controller/kinematic_chain.h"
-#include "sim/scene_sections.h"
-#if __has_include("sim/chain_loader/urdf_chain_loader.h")
 #include "sim/chain_loader/urdf_chain_loader.h"
-#define CAPSIM_HAVE_CHAIN_LOADER 1
-#endif
+#include "sim/scene_sections.h"
 
 namespace capsim::sim {
-namespace {
 
 using scene_yaml::FormatNumber;
 using scene_yaml::MapReader;
 using scene_yaml::Range;
-
-// Empty when every mesh of the URDF exists, else a one-line reason.
-std::string CheckUrdfMeshes(const std::string& urdf_path) {
-  namespace fs = std::filesystem;
-  // urdfdom reports through console_bridge on stderr; our own message is the one line
-  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(urdf_path);
-  if (!model) return "not a valid URDF";
-  const fs::path dir = fs::path(urdf_path).parent_path();
-  auto check = [&](const urdf::GeometrySharedPtr& geometry, const std::string& where) {
-    if (!geometry || geometry->type != urdf::Geometry::MESH) return std::string();
-    const auto* mesh = static_cast<const urdf::Mesh*>(geometry.get());
-    std::string name = mesh->filename;
-    if (name.rfind("file://", 0) == 0) name = name.substr(7);
-    if (name.find("://") != std::string::npos) {
-      return "mesh '" + mesh->filename + "' of " + where +
-             ": expected a file path (relative to the URDF), not a URI";
-    }
-    fs::path p(name);
-    if (p.is_relative()) p = dir / p;
-    std::error_code ec;
-    if (!fs::is_regular_file(p, ec)) {
-      return "mesh not found: " + p.lexically_normal().string() + " (" + where + ")";
-    }
-    return std::string();
-  };
-  for (const auto& [name, link] : model->links_) {
-    for (const auto& visual : link->visual_array) {
-      if (std::string e = check(visual->geometry, "link '" + name + "' visual"); !e.empty()) return e;
-    }
-    for (const auto& collision : link->collision_array) {
-      if (std::string e = check(collision->geometry, "link '" + name + "' collision"); !e.empty()) {
-        return e;
-      }
-    }
-  }
-  return "";
-}
-
-}  // namespace
 
 void ParseArmSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene) {
   MapReader r(src, node, "arm");
@@ -67,21 +18,18 @@ void ParseArmSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, 
   const YAML::Node urdf_node = r.Require("urdf", "the path of the arm's URDF (relative to the scene)");
   arm.urdf = scene_yaml::ReadExistingFile(src, urdf_node, r.KeyPath("urdf"), "the arm's URDF");
   const YAML::Node base = r.Get("base");
-  const YAML::Node mount = r.Get("epm_mount");
+  r.Get("epm_mount");  // read below, once the URDF's default mount is known
   const YAML::Node q0 = r.Require("q0", "the initial joint angles (rad), one per joint");
   const YAML::Node limits = r.Get("joint_limits");
   const YAML::Node speed = r.Get("joint_speed_limit");
   r.Finish();
 
   controller::KinematicChain chain;
-  std::string error;
-#ifdef CAPSIM_HAVE_CHAIN_LOADER
-  if (!LoadUrdfChain(arm.urdf, &chain, &error)) src.Fail(urdf_node, r.KeyPath("urdf"), arm.urdf + ": " + error);
-#else
-  src.Fail(urdf_node, r.KeyPath("urdf"), "the URDF chain loader is not built yet");
-#endif
-  if (std::string e = CheckUrdfMeshes(arm.urdf); !e.empty()) {
-    src.Fail(urdf_node, r.KeyPath("urdf"), arm.urdf + ": " + e);
+  try {
+    chain = LoadUrdfArm(arm.urdf).chain;
+  } catch (const UrdfError& e) {
+    // "<urdf>:<line>: <detail>": the scene's line for arm.urdf, then the URDF's own
+    src.Fail(urdf_node, r.KeyPath("urdf"), e.what());
   }
   const int dof = chain.dof();
 

@@ -1,13 +1,19 @@
 // Frames per second of the OSMesa renderer for a scene like a run's: 20 shaded items (floor, two
 // barriers, a six-link arm with the EPM, the capsule and nine tether links), the desired path and a
-// 600-point trace, the EPM axis arrow and the text line. Reported as items_per_second = frames/s.
+// 600-point trace, the EPM axis arrow and the text line. Reported as items_per_second = frames/s;
+// BM_RenderAndEncode adds the ffmpeg pipe.
 //   build-render/bench/render_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
 
 #include "render/camera.h"
 #include "render/renderer.h"
+#include "render/subprocess.h"
+#include "render/video_writer.h"
 
 namespace capsim::render {
 namespace {
@@ -105,6 +111,36 @@ void BM_RenderRunFrame(benchmark::State& state) {
   state.counters["items"] = static_cast<double>(frames[0].items.size());
 }
 BENCHMARK(BM_RenderRunFrame)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The whole video path: render, then pipe the frame into ffmpeg (libx264 veryfast, one thread).
+// Frames still in ffmpeg's buffers when timing stops are encoded in Finish(), outside the loop; with
+// hundreds of iterations that tail (x264's few-frame lookahead) is a small part.
+void BM_RenderAndEncode(benchmark::State& state) {
+  if (FindExecutable("ffmpeg").empty()) {
+    state.SkipWithError("ffmpeg not installed");
+    return;
+  }
+  RenderOptions options;
+  options.width = static_cast<int>(state.range(0));
+  options.height = static_cast<int>(state.range(1));
+  Renderer renderer(options);
+  const Camera camera = MakeOverviewCamera(
+      Eigen::AlignedBox3d(Eigen::Vector3d(-0.4, -0.3, 0.0), Eigen::Vector3d(0.6, 0.3, 0.6)));
+  std::vector<RenderFrame> frames;
+  for (int k = 0; k < 30; ++k) frames.push_back(RunLikeFrame(k));
+  VideoOptions video;
+  video.width = options.width;
+  video.height = options.height;
+  const std::string path = "/tmp/capsim_render_bench_" + std::to_string(getpid()) + ".mp4";
+  VideoWriter writer(path, video);
+  std::size_t k = 0;
+  for (auto _ : state) writer.AddFrame(renderer.Render(frames[k++ % frames.size()], camera));
+  writer.Finish();
+  std::remove(path.c_str());
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_RenderAndEncode)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
 }  // namespace

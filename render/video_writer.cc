@@ -1,6 +1,8 @@
 #include "render/video_writer.h"
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <cstdio>
 #include <sstream>
 #include <vector>
@@ -36,6 +38,12 @@ void ValidateVideoOptions(const std::string& path, const VideoOptions& o) {
   if (o.crf < 0 || o.crf > 51) {
     throw RenderError(what + ": crf: expected 0 .. 51, got " + std::to_string(o.crf));
   }
+  static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
+                                         "medium", "slow", "slower", "veryslow"};
+  if (std::find(std::begin(kPresets), std::end(kPresets), o.preset) == std::end(kPresets)) {
+    throw RenderError(what + ": preset: expected an x264 preset (ultrafast .. veryslow), got '" +
+                      o.preset + "'");
+  }
   if (FindExecutable(o.ffmpeg).empty()) {
     throw RenderError("video: " + o.ffmpeg +
                       ": program not found; install ffmpeg (scripts/setup) to write MP4 videos");
@@ -49,13 +57,16 @@ VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
   char fps[32];
   std::snprintf(fps, sizeof fps, "%.17g", options.fps);
   const std::string size = std::to_string(options.width) + "x" + std::to_string(options.height);
-  // -f mp4: the .tmp suffix hides the container from ffmpeg's guess. Single-threaded x264 keeps the
-  // bytes identical from run to run and leaves the cores to the simulation.
+  // -f mp4: the .tmp suffix hides the container from ffmpeg's guess. One x264 thread: ffmpeg runs
+  // beside the simulation, which with the renderer keeps the other core busy (on this 2-core
+  // machine more encoder threads only contend). -fflags +bitexact keeps ffmpeg's version string
+  // out of the file, so the same frames give the same bytes.
   const std::vector<std::string> argv = {
       options.ffmpeg, "-hide_banner", "-nostats", "-loglevel", "error", "-y",
       "-f", "rawvideo", "-pix_fmt", "rgb24", "-video_size", size, "-framerate", fps, "-i", "pipe:0",
-      "-an", "-c:v", "libx264", "-preset", "veryfast", "-crf", std::to_string(options.crf),
-      "-threads", "1", "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4", tmp_path_};
+      "-an", "-c:v", "libx264", "-preset", options.preset, "-crf", std::to_string(options.crf),
+      "-threads", "1", "-pix_fmt", "yuv420p", "-fflags", "+bitexact", "-movflags", "+faststart", "-f", "mp4",
+      tmp_path_};
   ffmpeg_ = std::make_unique<Subprocess>(argv, true);
 }
 

@@ -17,11 +17,13 @@ struct VideoOptions {
   int height = 480;             // pixels, even
   double fps = 30.0;            // frames per simulated second, in (0, 240]
   int crf = 20;                 // x264 constant rate factor, 0 (lossless) .. 51; 20 looks clean
+  std::string preset = "veryfast";  // x264 speed/size trade-off: ultrafast .. veryslow
   std::string ffmpeg = "ffmpeg";  // program name (searched in $PATH) or path
 };
 
 // Throws RenderError before anything starts: "video <path>: ..." for an odd or out-of-range
-// resolution, a frame rate outside (0, 240], a crf outside 0..51, an output that cannot be created,
+// resolution, a frame rate outside (0, 240], a crf outside 0..51, an unknown x264 preset, an output
+// that cannot be created,
 // or "video: ffmpeg: program not found ..." when ffmpeg is missing.
 void ValidateVideoOptions(const std::string& path, const VideoOptions& options);
 

@@ -83,6 +83,25 @@ TEST(VideoWriter, FfprobeReportsDurationFramesAndResolution) {
   }
 }
 
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// The same frames encode to the same file, byte for byte, so runs can be compared by hash.
+TEST(VideoWriter, SameFramesGiveSameFile) {
+  SkipWithoutFfmpeg();
+  const std::string dir = testing::MakeTempDir("video_same");
+  for (const char* name : {"/a.mp4", "/b.mp4"}) {
+    VideoWriter writer(dir + name, Small(30));
+    for (int k = 0; k < 40; ++k) writer.AddFrame(MovingSquare(160, 120, k));
+    writer.Finish();
+  }
+  const std::string a = ReadFile(dir + "/a.mp4");
+  EXPECT_GT(a.size(), 1000u);
+  EXPECT_TRUE(a == ReadFile(dir + "/b.mp4"));
+}
+
 TEST(VideoWriter, MissingFfmpegFailsBeforeStarting) {
   VideoOptions options = Small(30);
   options.ffmpeg = "capsim-no-such-ffmpeg";
@@ -129,6 +148,9 @@ TEST(VideoWriter, RejectsBadOptionsNamingThePath) {
   o = Small(30);
   o.crf = 60;
   EXPECT_THAT(error_of(path, o), HasSubstr("crf"));
+  o = Small(30);
+  o.preset = "warp";
+  EXPECT_THAT(error_of(path, o), HasSubstr("preset: expected an x264 preset"));
   EXPECT_FALSE(testing::FileExists(path));
 }
 

@@ -89,8 +89,6 @@ void JointSprings::createConstraintRows(btMultiBodyConstraintArray& rows,
                                         const btContactSolverInfo& info) {
   if (mode_ != SpringMode::kImplicit) return;
   const double h = info.m_timeStep;
-  const bool warm_start = (h == last_dt_);
-  last_dt_ = h;
   const int ndof = 6 + m_bodyA->getNumDofs();
   if (static_cast<int>(jacobian_.size()) != ndof) jacobian_.assign(ndof, 0);
   const btVector3 zero(0, 0, 0);
@@ -136,14 +134,7 @@ void JointSprings::createConstraintRows(btMultiBodyConstraintArray& rows,
       row.m_upperLimit = inf;
       row.m_orgConstraint = this;
       row.m_orgDofIndex = row_index;
-      // warm start from the last step's impulse: apply it to the solver's and the body's deltas.
-      const double lambda0 = warm_start ? getAppliedImpulse(row_index) : 0;
-      row.m_appliedImpulse = lambda0;
-      if (lambda0 != 0) {
-        btScalar* delta = &data.m_deltaVelocitiesUnitImpulse[row.m_jacAindex];
-        m_bodyA->applyDeltaVeeMultiDof2(delta, lambda0);
-        applyDeltaVee(data, delta, lambda0, row.m_deltaVelAindex, ndof);
-      }
+      row.m_appliedImpulse = 0;
     }
   }
 }

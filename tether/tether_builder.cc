@@ -57,6 +57,12 @@ Eigen::Isometry3d TetherBody::LinkPose(int link) const {
   return X;
 }
 
+void TetherBody::RefreshKinematics() {
+  btAlignedObjectArray<btQuaternion> scratch_q;
+  btAlignedObjectArray<btVector3> scratch_m;
+  body_->forwardKinematics(scratch_q, scratch_m);
+}
+
 double TetherBody::KineticEnergy() const {
   const int n = body_->getNumLinks();
   // compTreeLinkVelocities: index 0 the base, i + 1 link i, each in its own (COM) frame.

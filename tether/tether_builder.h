@@ -74,8 +74,11 @@ class TetherBody {
   int TetherLinkIndex(int k) const { return anchor_fixed_ ? k : k - 1; }
   const btCollisionObject* capsule_collider() const;
 
-  // World poses and velocities (COM frames) of tether link k or of the capsule.
-  Eigen::Isometry3d LinkPose(int multibody_link) const;  // -1: base
+  // Recomputes the cached link poses (Bullet's step does not refresh m_cachedWorldTransform);
+  // call after each step before LinkPose / GravityEnergy.
+  void RefreshKinematics();
+  // World pose of a multibody link's COM frame (-1: base), as of the last RefreshKinematics.
+  Eigen::Isometry3d LinkPose(int multibody_link) const;
   // Kinetic energy of every moving link, J.
   double KineticEnergy() const;
   // Gravity potential sum m g . p relative to z = 0 for gravity g, J (=-sum m g.p).

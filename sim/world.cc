@@ -1,0 +1,339 @@
+// The physics world: Bullet set-up, the per-step magnetic callback and the state checks
+// (see world.h). The magnetic wrench (magnetics::CalcWrench) acts on the capsule magnet centre Cm;
+// Bullet applies link forces at the COM, so the torque gets the moment of the offset:
+//   tau_Ccm = tau_Cm + (p_WCm - p_WCcm) x f.
+// The reaction on the EPM is -f at the EPM centre Eo with torque -(tau_Cm + (p_WCm - p_WEo) x f)
+// (Newton's third law for the pair; the total angular momentum about any point is conserved).
+#include "sim/world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include <bullet/BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
+#include <bullet/BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
+#include <bullet/BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
+#include <bullet/BulletCollision/CollisionDispatch/btManifoldResult.h>
+#include <bullet/BulletCollision/CollisionShapes/btBoxShape.h>
+#include <bullet/BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <bullet/BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+
+#include "sim/bullet_convert.h"
+#include "sim/scene_error.h"
+
+namespace capsim::sim {
+namespace {
+
+btScalar MinFriction(const btCollisionObject* a, const btCollisionObject* b) {
+  return std::min(a->getFriction(), b->getFriction());
+}
+
+}  // namespace
+
+struct World::Bullet {
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btMultiBodyConstraintSolver solver;
+  std::unique_ptr<btMultiBodyDynamicsWorld> world;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<std::unique_ptr<btCollisionObject>> statics;
+};
+
+const char* StepStatusName(StepStatus s) {
+  switch (s) {
+    case StepStatus::kOk: return "ok";
+    case StepStatus::kNonFinite: return "non-finite state";
+    case StepStatus::kBlowUp: return "blow-up";
+    case StepStatus::kOutOfWorld: return "left the world";
+    case StepStatus::kBadMagnetInput: return "bad magnet input";
+  }
+  return "?";
+}
+
+World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& options)
+    : bt_(std::make_unique<Bullet>()), options_(options) {
+  const std::string where = scene.file.empty() ? std::string("scene") : scene.file;
+  dt_ = scene.physics.dt;
+  gravity_ = scene.physics.gravity;
+  model_ = scene.magnetics.model;
+  magnets_.epm = scene.epm;
+  magnets_.capsule = scene.capsule.magnet;
+  magnets_.exact_axial_nodes = scene.magnetics.exact_axial_nodes;
+  magnets_.exact_azimuthal_nodes = scene.magnetics.exact_azimuthal_nodes;
+  p_CcmCm_C_ = scene.capsule.magnet_offset;
+  if (!(dt_ > 0)) throw SceneError(where + ": physics.dt: expected > 0");
+
+  gCalculateCombinedFrictionCallback = &MinFriction;
+  bt_->world = std::make_unique<btMultiBodyDynamicsWorld>(&bt_->dispatcher, &bt_->broadphase,
+                                                          &bt_->solver, &bt_->config);
+  btMultiBodyDynamicsWorld* w = bt_->world.get();
+  w->setGravity(ToBullet(gravity_));
+  btContactSolverInfo& info = w->getSolverInfo();
+  info.m_numIterations = scene.physics.solver_iterations;
+  // two friction rows per contact (default is one: sliding along the other tangent would be
+  // free), and warm-started articulated rows: the fixed point of the implicit spring rows is then
+  // the exact statics even when Gauss-Seidel has not converged within one step.
+  info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS | SOLVER_USE_ARTICULATED_WARMSTARTING;
+  info.m_solverMode &= ~SOLVER_RANDMIZE_ORDER;
+  info.m_articulatedWarmstartingFactor = 1;
+
+  // static boxes; margins from the geometry (Bullet's default 4 cm rounds every edge by 4 cm).
+  world_box_.setEmpty();
+  auto add_box = [&](const BoxSpec& box, bool barrier) {
+    auto* shape = new btBoxShape(ToBullet(Eigen::Vector3d(0.5 * box.size)));
+    shape->setMargin(std::min(1e-3, 0.25 * box.size.minCoeff()));
+    bt_->shapes.emplace_back(shape);
+    auto obj = std::make_unique<btCollisionObject>();
+    obj->setCollisionShape(shape);
+    const Eigen::Isometry3d X = box.pose.ToIsometry();
+    obj->setWorldTransform(ToBullet(X));
+    obj->setFriction(box.friction);
+    obj->setRestitution(0);
+    obj->setContactProcessingThreshold(options.contact_threshold);
+    w->addCollisionObject(obj.get(), tether::kGroupStatic, tether::kGroupTether | tether::kGroupCapsule);
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner((c & 1 ? 0.5 : -0.5) * box.size.x(), (c & 2 ? 0.5 : -0.5) * box.size.y(),
+                                   (c & 4 ? 0.5 : -0.5) * box.size.z());
+      world_box_.extend(X * corner);
+    }
+    if (barrier) barrier_objects_.push_back(obj.get());
+    bt_->statics.push_back(std::move(obj));
+  };
+  add_box(scene.floor, false);
+  for (const BoxSpec& b : scene.barriers) add_box(b, true);
+  world_box_.min().array() -= options.world_margin;
+  world_box_.max().array() += options.world_margin;
+
+  // tether + capsule
+  tether::TetherParams tp;
+  tp.links = scene.tether.links;
+  tp.length = scene.tether.length;
+  tp.diameter = scene.tether.diameter;
+  tp.mass = scene.tether.mass;
+  tp.bending_stiffness = scene.tether.bending_stiffness;
+  tp.torsional_stiffness = scene.tether.torsional_stiffness;
+  tp.damping = scene.tether.damping;
+  tp.friction = scene.tether.friction;
+  tether::CapsuleBody cb;
+  cb.radius = scene.capsule.radius;
+  cb.length = scene.capsule.length;
+  cb.mass = scene.capsule.mass;
+  cb.inertia = scene.capsule.inertia;
+  cb.friction = scene.capsule.friction;
+  cb.X_WC = scene.capsule.initial.ToIsometry();
+  tether::TetherBuildOptions to;
+  to.spring_mode = options.spring_mode;
+  to.anchor_fixed = scene.tether.anchor_fixed;
+  to.contact_threshold = options.contact_threshold;
+  std::string error;
+  tether_ = tether::BuildTether(tp, &cb, scene.tether.anchor.ToIsometry(), to, &error);
+  if (!tether_) throw SceneError(where + ": " + error);
+  tether_->AddToWorld(w);
+
+  // arm
+  X_WE_fixed_ = Eigen::Isometry3d::Identity();
+  X_WE_fixed_.translation() = Eigen::Vector3d(0, 0, 10);
+  if (arm) {
+    const int n = arm->chain.dof();
+    Eigen::VectorXd q0 = scene.arm.q0.size() == n ? scene.arm.q0 : Eigen::VectorXd::Zero(n);
+    Eigen::VectorXd limits(n);
+    for (int i = 0; i < n; ++i) {
+      limits[i] = arm->chain.joints[i].max_velocity;
+      if (scene.arm.joint_speed_limit > 0) limits[i] = std::min(limits[i], scene.arm.joint_speed_limit);
+      if (!(limits[i] > 0)) throw SceneError(where + ": arm: joint " + arm->chain.joints[i].name + " has no speed limit > 0");
+    }
+    arm_ = std::make_unique<ArmBody>(arm->chain, arm->inertials, q0, limits);
+    q_target_ = q0;
+  }
+  tether_->RefreshKinematics();
+}
+
+World::~World() {
+  tether_.reset();  // removes itself from the Bullet world first
+  for (auto& obj : bt_->statics) bt_->world->removeCollisionObject(obj.get());
+}
+
+btMultiBodyDynamicsWorld* World::bullet_world() const { return bt_->world.get(); }
+
+void World::SetJointTargets(const Eigen::VectorXd& q_target) {
+  if (arm_ && q_target.size() == arm_->dof()) q_target_ = q_target;
+}
+
+void World::SetEpmPose(const Eigen::Isometry3d& X_WE) { X_WE_fixed_ = X_WE; }
+
+Eigen::VectorXd World::q() const { return arm_ ? arm_->q() : Eigen::VectorXd(); }
+Eigen::Isometry3d World::X_WE() const { return arm_ ? arm_->EpmPose() : X_WE_fixed_; }
+Eigen::Isometry3d World::X_WC() const { return tether_->LinkPose(tether_->capsule_link()); }
+
+Eigen::Vector3d World::v_WC() const {
+  const btMultiBody* mb = tether_->multibody();
+  const int n = mb->getNumLinks();
+  std::vector<btVector3> omega(n + 1), vel(n + 1);
+  mb->compTreeLinkVelocities(omega.data(), vel.data());
+  // link-frame velocities; rotate into W.
+  return X_WC().linear() * ToEigen(vel[tether_->capsule_link() + 1]);
+}
+
+Eigen::Vector3d World::w_WC() const {
+  const btMultiBody* mb = tether_->multibody();
+  const int n = mb->getNumLinks();
+  std::vector<btVector3> omega(n + 1), vel(n + 1);
+  mb->compTreeLinkVelocities(omega.data(), vel.data());
+  return X_WC().linear() * ToEigen(omega[tether_->capsule_link() + 1]);
+}
+
+Eigen::Vector3d World::p_WCm() const { return X_WC() * p_CcmCm_C_; }
+
+void World::ApplyMagneticWrench(StepResult* result) {
+  const Eigen::Isometry3d X_WE_now = X_WE();
+  const Eigen::Isometry3d X_WC_now = X_WC();
+  const Eigen::Vector3d p_WCm_now = X_WC_now * p_CcmCm_C_;
+  const Eigen::Vector3d p = p_WCm_now - X_WE_now.translation();
+  const Eigen::Vector3d ma_hat = X_WE_now.linear().col(2);
+  const Eigen::Vector3d mc_hat = X_WC_now.linear().col(2);
+  const char* bad = magnetics::ValidateWrenchInput(magnets_, p, ma_hat, mc_hat);
+  if (bad && bad[0]) {
+    result->status = StepStatus::kBadMagnetInput;
+    result->message = "step " + std::to_string(steps_) + ": capsule magnet: " + bad;
+    return;
+  }
+  wrench_ = magnetics::CalcWrench(model_, magnets_, p, ma_hat, mc_hat);
+  const Eigen::Vector3d torque_com =
+      wrench_.torque + (p_WCm_now - X_WC_now.translation()).cross(wrench_.force);
+  btMultiBody* mb = tether_->multibody();
+  mb->addLinkForce(tether_->capsule_link(), ToBullet(wrench_.force));
+  mb->addLinkTorque(tether_->capsule_link(), ToBullet(torque_com));
+  reaction_.force = -wrench_.force;
+  reaction_.torque = -(wrench_.torque + p.cross(wrench_.force));
+}
+
+StepResult World::Step() {
+  StepResult result;
+  if (arm_) arm_->ServoStep(q_target_, dt_);
+  ApplyMagneticWrench(&result);
+  if (!result.ok()) return result;
+  tether_->springs()->ApplyExplicitTorques();
+  bt_->world->stepSimulation(dt_, 0, dt_);
+  ++steps_;
+  time_ = steps_ * dt_;
+  tether_->RefreshKinematics();
+  CheckState(&result);
+  return result;
+}
+
+void World::CheckState(StepResult* result) const {
+  const btMultiBody* mb = tether_->multibody();
+  const std::string step = "step " + std::to_string(steps_) + " (t = " + std::to_string(time_) + " s): ";
+  auto body_name = [&](int link) -> std::string {
+    if (link == tether_->capsule_link()) return "capsule";
+    const int k = tether_->anchor_fixed() ? link : link + 1;
+    return "tether link " + std::to_string(k);
+  };
+  const btScalar* v = mb->getVelocityVector();
+  const int nv = 6 + mb->getNumDofs();
+  for (int i = 0; i < nv; ++i) {
+    if (!std::isfinite(v[i])) {
+      result->status = StepStatus::kNonFinite;
+      result->message = step + "non-finite velocity";
+      return;
+    }
+  }
+  for (int link = -1; link < mb->getNumLinks(); ++link) {
+    const int first = link < 0 ? 0 : 6 + mb->getLink(link).m_dofOffset;
+    const int count = link < 0 ? (mb->hasFixedBase() ? 0 : 6) : mb->getLink(link).m_dofCount;
+    for (int i = first; i < first + count; ++i) {
+      if (std::abs(v[i]) > options_.blow_up_rate) {
+        result->status = StepStatus::kBlowUp;
+        result->message = step + body_name(link) + ": generalized speed " + std::to_string(v[i]) +
+                          " above the blow-up threshold " + std::to_string(options_.blow_up_rate);
+        return;
+      }
+    }
+    const Eigen::Vector3d p = tether_->LinkPose(link).translation();
+    if (!p.allFinite()) {
+      result->status = StepStatus::kNonFinite;
+      result->message = step + body_name(link) + ": non-finite position";
+      return;
+    }
+  }
+  const Eigen::Vector3d p_c = X_WC().translation();
+  if (!world_box_.contains(p_c)) {
+    result->status = StepStatus::kOutOfWorld;
+    result->message = step + "capsule at (" + std::to_string(p_c.x()) + ", " + std::to_string(p_c.y()) +
+                      ", " + std::to_string(p_c.z()) + ") m left the world box";
+  }
+}
+
+Eigen::Vector3d World::ContactForceOn(const btCollisionObject* body_filter, bool barriers_only) const {
+  // Force exerted by the moving bodies (or only body_filter) on static geometry. Bullet's contact
+  // normal n points from B to A; the normal impulse pushes A along +n; friction impulses act on A
+  // along the lateral directions.
+  Eigen::Vector3d impulse = Eigen::Vector3d::Zero();
+  btDispatcher* dispatcher = bt_->world->getDispatcher();
+  for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+    const btCollisionObject* a = manifold->getBody0();
+    const btCollisionObject* b = manifold->getBody1();
+    auto is_static = [&](const btCollisionObject* o) {
+      if (barriers_only) return std::find(barrier_objects_.begin(), barrier_objects_.end(), o) != barrier_objects_.end();
+      for (const auto& s : bt_->statics) if (s.get() == o) return true;
+      return false;
+    };
+    double sign;  // +1: A is the static object (force on it = impulse on A)
+    const btCollisionObject* mover;
+    if (is_static(a)) { sign = 1; mover = b; }
+    else if (is_static(b)) { sign = -1; mover = a; }
+    else continue;
+    if (body_filter && mover != body_filter) continue;
+    for (int c = 0; c < manifold->getNumContacts(); ++c) {
+      const btManifoldPoint& pt = manifold->getContactPoint(c);
+      const Eigen::Vector3d on_a = ToEigen(pt.m_normalWorldOnB) * pt.m_appliedImpulse +
+                                   ToEigen(pt.m_lateralFrictionDir1) * pt.m_appliedImpulseLateral1 +
+                                   ToEigen(pt.m_lateralFrictionDir2) * pt.m_appliedImpulseLateral2;
+      impulse += sign * on_a;
+    }
+  }
+  return impulse / dt_;
+}
+
+Eigen::Vector3d World::BarrierContactForce() const { return ContactForceOn(nullptr, true); }
+Eigen::Vector3d World::CapsuleContactForce() const {
+  return ContactForceOn(tether_->capsule_collider(), false);
+}
+
+TetherEnergy World::Energy() const {
+  TetherEnergy e;
+  e.kinetic = tether_->KineticEnergy();
+  e.gravity = tether_->GravityEnergy(gravity_);
+  e.elastic = tether_->ElasticEnergy();
+  return e;
+}
+
+std::uint64_t World::StateHash() const {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](double x) {
+    unsigned char bytes[sizeof(double)];
+    std::memcpy(bytes, &x, sizeof(double));
+    for (unsigned char byte : bytes) {
+      h ^= byte;
+      h *= 1099511628211ull;
+    }
+  };
+  const btMultiBody* mb = tether_->multibody();
+  for (int i = 0; i < 3; ++i) mix(mb->getBasePos()[i]);
+  for (int i = 0; i < 4; ++i) mix(mb->getWorldToBaseRot()[i]);
+  for (int link = 0; link < mb->getNumLinks(); ++link) {
+    const btScalar* q = mb->getJointPosMultiDof(link);
+    for (int i = 0; i < mb->getLink(link).m_posVarCount; ++i) mix(q[i]);
+  }
+  const btScalar* v = mb->getVelocityVector();
+  for (int i = 0; i < 6 + mb->getNumDofs(); ++i) mix(v[i]);
+  if (arm_) {
+    for (int i = 0; i < arm_->dof(); ++i) mix(arm_->q()[i]), mix(arm_->qd()[i]);
+  }
+  mix(time_);
+  return h;
+}
+
+}  // namespace capsim::sim

@@ -2,9 +2,9 @@
 // barriers, a six-link arm with the EPM, the capsule and nine tether links), the desired path and a
 // 600-point trace, the EPM axis arrow and the text line. Reported as items_per_second = frames/s;
 // BM_RenderAndEncode adds the ffmpeg pipe.
-//   build-render/bench/render_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   build-render/bench/render_bench --benchmark_repetitions=5
+//   --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
-
 #include <unistd.h>
 
 #include <cmath>
@@ -49,7 +49,8 @@ RenderFrame RunLikeFrame(int k) {
   Eigen::Vector3d p(-0.3, 0.0, 0.0);
   for (int i = 0; i < 6; ++i) {
     const Eigen::Vector3d d =
-        Eigen::Vector3d(std::cos(0.5 * t + i), std::sin(0.3 * t + 0.5 * i), 1.5 - 0.4 * i).normalized();
+        Eigen::Vector3d(std::cos(0.5 * t + i), std::sin(0.3 * t + 0.5 * i), 1.5 - 0.4 * i)
+            .normalized();
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d).toRotationMatrix();
     X.translation() = p + 0.08 * d;
@@ -110,12 +111,15 @@ void BM_RenderRunFrame(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
   state.counters["items"] = static_cast<double>(frames[0].items.size());
 }
-BENCHMARK(BM_RenderRunFrame)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond)
+BENCHMARK(BM_RenderRunFrame)
+    ->Args({640, 480})
+    ->Args({1280, 720})
+    ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
 // The whole video path: render, then pipe the frame into ffmpeg (libx264 veryfast, one thread).
-// Frames still in ffmpeg's buffers when timing stops are encoded in Finish(), outside the loop; with
-// hundreds of iterations that tail (x264's few-frame lookahead) is a small part.
+// Frames still in ffmpeg's buffers when timing stops are encoded in Finish(), outside the loop;
+// with hundreds of iterations that tail (x264's few-frame lookahead) is a small part.
 void BM_RenderAndEncode(benchmark::State& state) {
   if (FindExecutable("ffmpeg").empty()) {
     state.SkipWithError("ffmpeg not installed");
@@ -140,7 +144,10 @@ void BM_RenderAndEncode(benchmark::State& state) {
   std::remove(path.c_str());
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_RenderAndEncode)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond)
+BENCHMARK(BM_RenderAndEncode)
+    ->Args({640, 480})
+    ->Args({1280, 720})
+    ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
 }  // namespace

@@ -8,8 +8,8 @@
 
 namespace capsim::render {
 
-inline constexpr int kGlyphWidth = 5;   // pixels, at scale 1
-inline constexpr int kGlyphHeight = 7;  // pixels, at scale 1
+inline constexpr int kGlyphWidth = 5;    // pixels, at scale 1
+inline constexpr int kGlyphHeight = 7;   // pixels, at scale 1
 inline constexpr int kGlyphAdvance = 6;  // pixels from one glyph's left edge to the next
 
 // True for ' ' .. '~', the characters with a glyph of their own.

@@ -9,21 +9,20 @@
 //   u = width / 2 + f x_S / z_S,   v = height / 2 + f y_S / z_S.
 // The OpenGL matrices below reproduce exactly this mapping (tests/render/camera_test.cc checks it
 // against rendered pixels).
-#include <optional>
-#include <string>
-
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <optional>
+#include <string>
 
 namespace capsim::render {
 
 struct Camera {
-  Eigen::Vector3d position{0.8, -0.8, 0.6};   // p_WSo, eye position in world, m
+  Eigen::Vector3d position{0.8, -0.8, 0.6};          // p_WSo, eye position in world, m
   Eigen::Vector3d target = Eigen::Vector3d::Zero();  // world point at the image centre, m
   Eigen::Vector3d up_W = Eigen::Vector3d::UnitZ();   // world direction that points up in the image
-  double fov_deg = 45.0;                      // vertical field of view, degrees, in (0, 170]
-  double near = 0.01;                         // near clip distance, m, > 0
-  double far = 50.0;                          // far clip distance, m, > near
+  double fov_deg = 45.0;                             // vertical field of view, degrees, in (0, 170]
+  double near = 0.01;                                // near clip distance, m, > 0
+  double far = 50.0;                                 // far clip distance, m, > near
 };
 
 // Throws RenderError naming `what` (e.g. "scene.yaml: render.camera") if the eye coincides with the
@@ -31,7 +30,8 @@ struct Camera {
 // degrees, the clip distances are not 0 < near < far, or any number is not finite.
 void ValidateCamera(const Camera& camera, const std::string& what);
 
-// Pose of the camera frame S in world (Sz toward the target, Sx right, Sy down). Camera must be valid.
+// Pose of the camera frame S in world (Sz toward the target, Sx right, Sy down). Camera must be
+// valid.
 Eigen::Isometry3d CalcX_WS(const Camera& camera);
 
 // Focal length in pixels for an image `height` pixels tall: (height / 2) / tan(fov / 2).
@@ -53,8 +53,8 @@ Eigen::Matrix4d CalcGlViewMatrix(const Camera& camera);
 Eigen::Matrix4d CalcGlProjectionMatrix(const Camera& camera, int width, int height);
 
 // Default views. Angles in radians: azimuth about Wz from +Wx, elevation above the Wx-Wy plane.
-// The overview frames the whole `bounds_W` box (its bounding sphere fits the vertical and horizontal
-// field of view); the follow camera looks at `target_W` from `distance` metres.
+// The overview frames the whole `bounds_W` box (its bounding sphere fits the vertical and
+// horizontal field of view); the follow camera looks at `target_W` from `distance` metres.
 Camera MakeOverviewCamera(const Eigen::AlignedBox3d& bounds_W, double azimuth = -1.0,
                           double elevation = 0.6, double fov_deg = 45.0);
 Camera MakeFollowCamera(const Eigen::Vector3d& target_W, double distance, double azimuth = -1.0,

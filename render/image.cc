@@ -8,8 +8,8 @@ void ValidateResolution(int width, int height, const std::string& what) {
   if (width < 1 || height < 1 || width > kMaxImageDimension || height > kMaxImageDimension) {
     throw RenderError(what + ": expected a resolution between 1x1 and " +
                       std::to_string(kMaxImageDimension) + "x" +
-                      std::to_string(kMaxImageDimension) + " pixels, got " +
-                      std::to_string(width) + "x" + std::to_string(height));
+                      std::to_string(kMaxImageDimension) + " pixels, got " + std::to_string(width) +
+                      "x" + std::to_string(height));
   }
 }
 

@@ -1,10 +1,10 @@
 #include "render/mesh_cache.h"
 
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
 #include <sys/stat.h>
 
 #include <assimp/Importer.hpp>
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
 
 #include "render/render_error.h"
 
@@ -40,7 +40,8 @@ TriangleMesh LoadMeshFile(const std::string& path) {
   Assimp::Importer importer;
   // PreTransformVertices bakes node transforms in; GenSmoothNormals only fills missing normals.
   // Meshes of points/lines are dropped so every face left is a triangle.
-  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
+                              aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   const aiScene* scene = importer.ReadFile(
       path, aiProcess_Triangulate | aiProcess_GenSmoothNormals | aiProcess_PreTransformVertices |
                 aiProcess_SortByPType | aiProcess_JoinIdenticalVertices);

@@ -24,9 +24,9 @@ OsmesaContext::OsmesaContext(int width, int height) : width_(width), height_(hei
   if (width > max_width || height > max_height) {
     OSMesaDestroyContext(ctx);
     context_ = nullptr;
-    throw RenderError("render resolution: " + std::to_string(width) + "x" +
-                      std::to_string(height) + " exceeds OSMesa's limit of " +
-                      std::to_string(max_width) + "x" + std::to_string(max_height));
+    throw RenderError("render resolution: " + std::to_string(width) + "x" + std::to_string(height) +
+                      " exceeds OSMesa's limit of " + std::to_string(max_width) + "x" +
+                      std::to_string(max_height));
   }
 }
 

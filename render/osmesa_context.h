@@ -1,6 +1,6 @@
 #pragma once
-// An off-screen OpenGL context on Mesa's software rasterizer (OSMesa): no X server, no GPU. It renders
-// into memory this object owns, RGBA bytes with the bottom row first (OpenGL's convention).
+// An off-screen OpenGL context on Mesa's software rasterizer (OSMesa): no X server, no GPU. It
+// renders into memory this object owns, RGBA bytes with the bottom row first (OpenGL's convention).
 // One context is current per thread; MakeCurrent() before drawing if several exist.
 #include <cstdint>
 #include <vector>
@@ -9,8 +9,8 @@ namespace capsim::render {
 
 class OsmesaContext {
  public:
-  // Throws RenderError if the size is out of range (ValidateResolution) or beyond OSMesa's own limit,
-  // or if Mesa cannot create the context. Leaves the new context current.
+  // Throws RenderError if the size is out of range (ValidateResolution) or beyond OSMesa's own
+  // limit, or if Mesa cannot create the context. Leaves the new context current.
   OsmesaContext(int width, int height);
   ~OsmesaContext();
   OsmesaContext(const OsmesaContext&) = delete;

@@ -39,7 +39,8 @@ void Stamp(Image* image, int x, int y, int thickness, Rgb color, int left, int t
 }
 
 // Liang-Barsky: clips segment a-b to the box, false if nothing is left.
-bool ClipSegment(Eigen::Vector2d* a, Eigen::Vector2d* b, double x0, double y0, double x1, double y1) {
+bool ClipSegment(Eigen::Vector2d* a, Eigen::Vector2d* b, double x0, double y0, double x1,
+                 double y1) {
   double t0 = 0.0;
   double t1 = 1.0;
   const Eigen::Vector2d d = *b - *a;
@@ -51,8 +52,10 @@ bool ClipSegment(Eigen::Vector2d* a, Eigen::Vector2d* b, double x0, double y0, d
       continue;
     }
     const double t = q[i] / p[i];
-    if (p[i] < 0.0) t0 = std::max(t0, t);
-    else t1 = std::min(t1, t);
+    if (p[i] < 0.0)
+      t0 = std::max(t0, t);
+    else
+      t1 = std::min(t1, t);
     if (t0 > t1) return false;
   }
   const Eigen::Vector2d start = *a;
@@ -196,7 +199,8 @@ PlotLayout CalcPlotLayout(const PlotSpec& spec) {
   const std::string where = Where(spec);
   ValidateResolution(spec.width, spec.height, where + "resolution");
   if (spec.text_scale < 1 || spec.text_scale > 8) {
-    throw RenderError(where + "text_scale: expected 1 .. 8, got " + std::to_string(spec.text_scale));
+    throw RenderError(where + "text_scale: expected 1 .. 8, got " +
+                      std::to_string(spec.text_scale));
   }
   if (spec.series.empty()) throw RenderError(where + "expected at least one series");
   Range xr;
@@ -330,7 +334,8 @@ Image DrawPlot(const PlotSpec& spec) {
   }
   const int line = TextHeight(s) + 3 * s;
   if (!spec.title.empty()) {
-    DrawText(&image, (l.left + l.right - TextWidth(spec.title, s)) / 2, 2 * s, spec.title, kAxis, s);
+    DrawText(&image, (l.left + l.right - TextWidth(spec.title, s)) / 2, 2 * s, spec.title, kAxis,
+             s);
   }
   if (!spec.x_label.empty()) {
     DrawText(&image, (l.left + l.right - TextWidth(spec.x_label, s)) / 2,

@@ -1,13 +1,13 @@
 #include "render/png_writer.h"
 
 #include <png.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
 #include <memory>
-#include <unistd.h>
 #include <vector>
 
 #include "render/render_error.h"
@@ -57,7 +57,8 @@ void WritePng(const Image& image, const std::string& path) {
   std::FILE* file = std::fopen(tmp.c_str(), "wb");
   if (file == nullptr) fail(std::strerror(errno));
   PngErrorState state;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &state, OnPngError, OnPngWarning);
+  png_structp png =
+      png_create_write_struct(PNG_LIBPNG_VER_STRING, &state, OnPngError, OnPngWarning);
   png_infop info = png != nullptr ? png_create_info_struct(png) : nullptr;
   if (info == nullptr) {
     png_destroy_write_struct(&png, nullptr);
@@ -66,7 +67,8 @@ void WritePng(const Image& image, const std::string& path) {
   }
   std::vector<png_bytep> rows(image.height());
   for (int y = 0; y < image.height(); ++y) {
-    rows[y] = const_cast<png_bytep>(image.bytes().data() + 3 * static_cast<std::size_t>(y) * image.width());
+    rows[y] = const_cast<png_bytep>(image.bytes().data() +
+                                    3 * static_cast<std::size_t>(y) * image.width());
   }
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
@@ -125,7 +127,8 @@ Image ReadPng(const std::string& path) {
   image = Image(width, height);
   rgba.resize(static_cast<std::size_t>(channels) * width * height);
   rows.resize(height);
-  for (int y = 0; y < height; ++y) rows[y] = rgba.data() + static_cast<std::size_t>(channels) * width * y;
+  for (int y = 0; y < height; ++y)
+    rows[y] = rgba.data() + static_cast<std::size_t>(channels) * width * y;
   png_read_image(png, rows.data());
   png_read_end(png, nullptr);
   png_destroy_read_struct(&png, &info, nullptr);

@@ -7,15 +7,16 @@
 
 namespace capsim::render {
 
-// Throws RenderError "<path>: cannot write PNG: <reason>" (missing folder, no permission, disk full).
+// Throws RenderError "<path>: cannot write PNG: <reason>" (missing folder, no permission, disk
+// full).
 void WritePng(const Image& image, const std::string& path);
 
 // Reads an 8-bit RGB or RGBA PNG (alpha dropped), for tests and `capsim render` checks. Throws
 // RenderError "<path>: cannot read PNG: <reason>".
 Image ReadPng(const std::string& path);
 
-// Throws RenderError "<what> <path>: ..." unless a file can be created at `path` (its folder exists and
-// is writable). Creates nothing that it leaves behind.
+// Throws RenderError "<what> <path>: ..." unless a file can be created at `path` (its folder exists
+// and is writable). Creates nothing that it leaves behind.
 void CheckWritablePath(const std::string& path, const std::string& what);
 
 }  // namespace capsim::render

@@ -90,8 +90,8 @@ std::vector<ProfilePoint> HemisphereProfile(double radius, double z0, int sign, 
   for (int k = 0; k <= rings; ++k) {
     const double theta = 0.5 * kPi * k / rings;
     const double r = (k == rings) ? 0.0 : radius * std::cos(theta);
-    points.push_back({r, z0 + sign * radius * std::sin(theta), std::cos(theta),
-                      sign * std::sin(theta)});
+    points.push_back(
+        {r, z0 + sign * radius * std::sin(theta), std::cos(theta), sign * std::sin(theta)});
   }
   if (sign < 0) std::reverse(points.begin(), points.end());
   return points;

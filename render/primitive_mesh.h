@@ -2,7 +2,8 @@
 // Tessellated primitives so scenes render without mesh files: the capsule, the tether links, the
 // barriers and floor (boxes), and the arrow of an overlay (cylinder + cone). Each is centred on Go
 // with its axis along Gz, like render::Geometry. `segments` is the number of facets around the axis
-// (>= 3) and `rings` the number of latitude bands per hemisphere (>= 1); callers pass validated sizes.
+// (>= 3) and `rings` the number of latitude bands per hemisphere (>= 1); callers pass validated
+// sizes.
 #include "render/triangle_mesh.h"
 
 namespace capsim::render {

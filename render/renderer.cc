@@ -159,18 +159,31 @@ unsigned Renderer::MeshList(const DrawItem& item) {
   const int rings = std::max(2, n / 4);
   std::string key;
   switch (g.kind) {
-    case Geometry::Kind::kMesh: key = "mesh:" + g.mesh; break;
-    case Geometry::Kind::kBox: key = Key("box", {g.size.x(), g.size.y(), g.size.z()}); break;
-    case Geometry::Kind::kSphere: key = Key("sphere", {g.radius}); break;
-    case Geometry::Kind::kCylinder: key = Key("cylinder", {g.radius, g.length}); break;
-    case Geometry::Kind::kCapsule: key = Key("capsule", {g.radius, g.length}); break;
+    case Geometry::Kind::kMesh:
+      key = "mesh:" + g.mesh;
+      break;
+    case Geometry::Kind::kBox:
+      key = Key("box", {g.size.x(), g.size.y(), g.size.z()});
+      break;
+    case Geometry::Kind::kSphere:
+      key = Key("sphere", {g.radius});
+      break;
+    case Geometry::Kind::kCylinder:
+      key = Key("cylinder", {g.radius, g.length});
+      break;
+    case Geometry::Kind::kCapsule:
+      key = Key("capsule", {g.radius, g.length});
+      break;
   }
   const auto it = lists_.find(key);
   if (it != lists_.end()) return it->second;
   switch (g.kind) {
-    case Geometry::Kind::kMesh: return PrimitiveList(key, meshes_->Get(g.mesh));
-    case Geometry::Kind::kBox: return PrimitiveList(key, MakeBoxMesh(g.size));
-    case Geometry::Kind::kSphere: return PrimitiveList(key, MakeSphereMesh(g.radius, n, rings));
+    case Geometry::Kind::kMesh:
+      return PrimitiveList(key, meshes_->Get(g.mesh));
+    case Geometry::Kind::kBox:
+      return PrimitiveList(key, MakeBoxMesh(g.size));
+    case Geometry::Kind::kSphere:
+      return PrimitiveList(key, MakeSphereMesh(g.radius, n, rings));
     case Geometry::Kind::kCylinder:
       return PrimitiveList(key, MakeCylinderMesh(g.radius, g.length, n));
     case Geometry::Kind::kCapsule:
@@ -220,10 +233,9 @@ void Renderer::DrawArrow(const Arrow& a) {
   glTranslated(0.0, 0.0, shaft_length);
   const std::string key = Key("cone", {2.5 * a.shaft_radius, head_length});
   const auto it = lists_.find(key);
-  glCallList(it != lists_.end()
-                 ? it->second
-                 : PrimitiveList(key, MakeConeMesh(2.5 * a.shaft_radius, head_length,
-                                                   options_.segments)));
+  glCallList(it != lists_.end() ? it->second
+                                : PrimitiveList(key, MakeConeMesh(2.5 * a.shaft_radius, head_length,
+                                                                  options_.segments)));
   glPopMatrix();
 }
 
@@ -242,7 +254,7 @@ Image Renderer::Render(const RenderFrame& frame, const Camera& camera) {
   glDepthFunc(GL_LEQUAL);
   glDisable(GL_CULL_FACE);  // mesh files do not always wind consistently
   glShadeModel(GL_SMOOTH);
-  glEnable(GL_NORMALIZE);   // mesh scale and any float drift in poses would denormalize normals
+  glEnable(GL_NORMALIZE);  // mesh scale and any float drift in poses would denormalize normals
 
   glMatrixMode(GL_PROJECTION);
   const Eigen::Matrix4d projection = CalcGlProjectionMatrix(camera, w, h);

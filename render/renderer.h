@@ -1,14 +1,13 @@
 #pragma once
-// Draws a RenderFrame through a Camera into an RGB Image with legacy fixed-function OpenGL on OSMesa:
-// one directional light (ambient + diffuse, no specular, so a surface's hue is its colour's hue),
-// smooth shading, a floor grid for scale, primitives and assimp meshes, depth-tested overlay lines
-// and arrows, and the frame's text line in the bitmap font. The same frame and camera give the same
-// bytes (tests/render/renderer_test.cc).
+// Draws a RenderFrame through a Camera into an RGB Image with legacy fixed-function OpenGL on
+// OSMesa: one directional light (ambient + diffuse, no specular, so a surface's hue is its colour's
+// hue), smooth shading, a floor grid for scale, primitives and assimp meshes, depth-tested overlay
+// lines and arrows, and the frame's text line in the bitmap font. The same frame and camera give
+// the same bytes (tests/render/renderer_test.cc).
+#include <Eigen/Core>
 #include <map>
 #include <memory>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "render/camera.h"
 #include "render/image.h"
@@ -19,21 +18,21 @@
 namespace capsim::render {
 
 struct RenderOptions {
-  int width = 640;                          // pixels
-  int height = 480;                         // pixels
+  int width = 640;   // pixels
+  int height = 480;  // pixels
   Color background{0.13f, 0.14f, 0.17f};
-  bool grid = true;                         // draw the floor grid
-  double grid_z = 0.0;                      // height of the grid plane, m
+  bool grid = true;                                       // draw the floor grid
+  double grid_z = 0.0;                                    // height of the grid plane, m
   Eigen::Vector2d grid_center = Eigen::Vector2d::Zero();  // (x, y) of the grid centre, m
-  double grid_spacing = 0.05;               // distance between grid lines, m, > 0
-  int grid_half_lines = 20;                 // lines each side of the centre, >= 1
+  double grid_spacing = 0.05;                             // distance between grid lines, m, > 0
+  int grid_half_lines = 20;                               // lines each side of the centre, >= 1
   Color grid_color{0.45f, 0.47f, 0.50f};
   Eigen::Vector3d light_direction_W{-0.3, 0.4, -1.0};  // direction the light travels, any length
-  float ambient = 0.35f;                    // ambient light intensity, [0, 1]
-  float diffuse = 0.65f;                    // diffuse light intensity, [0, 1]
+  float ambient = 0.35f;                               // ambient light intensity, [0, 1]
+  float diffuse = 0.65f;                               // diffuse light intensity, [0, 1]
   Color text_color{1.0f, 1.0f, 1.0f};
-  int text_scale = 2;                       // font pixel size, >= 1
-  int segments = 32;                        // facets around the axis of round primitives, >= 3
+  int text_scale = 2;  // font pixel size, >= 1
+  int segments = 32;   // facets around the axis of round primitives, >= 3
 };
 
 // Throws RenderError naming "render options: <field>" for values outside the ranges above.

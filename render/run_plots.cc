@@ -63,12 +63,14 @@ PlotSpec MakePathPlot(const std::vector<Eigen::Vector2d>& desired_W,
   return spec;
 }
 
-PlotSpec MakeLateralDeviationPlot(const std::vector<double>& t, const std::vector<double>& lateral) {
+PlotSpec MakeLateralDeviationPlot(const std::vector<double>& t,
+                                  const std::vector<double>& lateral) {
   return TimePlot("Lateral deviation", "deviation (mm)", "lateral", t, lateral,
                   kMillimetresPerMetre);
 }
 
-PlotSpec MakeHeadingErrorPlot(const std::vector<double>& t, const std::vector<double>& heading_error) {
+PlotSpec MakeHeadingErrorPlot(const std::vector<double>& t,
+                              const std::vector<double>& heading_error) {
   return TimePlot("Heading error", "error (deg)", "heading", t, heading_error, kDegreesPerRadian);
 }
 

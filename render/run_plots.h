@@ -1,9 +1,8 @@
 #pragma once
 // The paper's Fig. 6/7-style figures as PlotSpecs (render/plot.h), from plain arrays a run's log
 // provides. Inputs are SI (m, rad, s); axes show mm and degrees, the units the paper plots in.
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "render/plot.h"
 
@@ -20,6 +19,7 @@ PlotSpec MakeLateralDeviationPlot(const std::vector<double>& t, const std::vecto
 
 // Heading error over time, degrees (Fig. 7, bottom).
 //   t  s;  heading_error  capsule heading minus path tangent, rad (same size as t)
-PlotSpec MakeHeadingErrorPlot(const std::vector<double>& t, const std::vector<double>& heading_error);
+PlotSpec MakeHeadingErrorPlot(const std::vector<double>& t,
+                              const std::vector<double>& heading_error);
 
 }  // namespace capsim::render

@@ -146,8 +146,10 @@ void Subprocess::Drain(bool block) {
   if (poll(fds, n, block ? -1 : 0) <= 0) return;
   for (int i = 0; i < n; ++i) {
     if (fds[i].revents == 0) continue;
-    if (fds[i].fd == stdout_fd_) ReadSome(&stdout_fd_, &out_);
-    else ReadSome(&stderr_fd_, &err_);
+    if (fds[i].fd == stdout_fd_)
+      ReadSome(&stdout_fd_, &out_);
+    else
+      ReadSome(&stderr_fd_, &err_);
   }
 }
 
@@ -174,8 +176,10 @@ bool Subprocess::Write(const std::uint8_t* data, std::size_t size) {
     }
     for (int i = 1; i < n; ++i) {
       if (fds[i].revents == 0) continue;
-      if (fds[i].fd == stdout_fd_) ReadSome(&stdout_fd_, &out_);
-      else ReadSome(&stderr_fd_, &err_);
+      if (fds[i].fd == stdout_fd_)
+        ReadSome(&stdout_fd_, &out_);
+      else
+        ReadSome(&stderr_fd_, &err_);
     }
     if (fds[0].revents & (POLLERR | POLLHUP)) {
       ok = false;

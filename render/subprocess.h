@@ -27,7 +27,8 @@ class Subprocess {
   // Writes all `size` bytes to the child's stdin, collecting its output meanwhile so neither side
   // blocks. False if the child stopped reading (it exited or closed stdin); never raises SIGPIPE.
   bool Write(const std::uint8_t* data, std::size_t size);
-  // Closes stdin, reads stdout/stderr to the end and reaps the child: its exit code, or 128 + signal.
+  // Closes stdin, reads stdout/stderr to the end and reaps the child: its exit code, or 128 +
+  // signal.
   int Wait();
 
   const std::string& out() const { return out_; }

@@ -1,10 +1,10 @@
 #pragma once
 // A triangle soup with per-vertex normals, in the mesh's own frame G and units (metres once the
 // URDF scale is applied). Flat arrays laid out for glVertexPointer/glNormalPointer: vertex k is
-// positions[3k .. 3k+2], triangle t is vertices 3t, 3t+1, 3t+2 (counter-clockwise seen from outside).
-#include <vector>
-
+// positions[3k .. 3k+2], triangle t is vertices 3t, 3t+1, 3t+2 (counter-clockwise seen from
+// outside).
 #include <Eigen/Geometry>
+#include <vector>
 
 namespace capsim::render {
 

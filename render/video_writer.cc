@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <iterator>
 #include <cstdio>
+#include <iterator>
 #include <sstream>
 #include <vector>
 
@@ -18,7 +18,8 @@ std::string LastLine(const std::string& text) {
   std::size_t end = text.find_last_not_of("\r\n ");
   if (end == std::string::npos) return "no message";
   const std::size_t begin = text.find_last_of('\n', end);
-  return text.substr(begin == std::string::npos ? 0 : begin + 1, end + 1 - (begin == std::string::npos ? 0 : begin + 1));
+  return text.substr(begin == std::string::npos ? 0 : begin + 1,
+                     end + 1 - (begin == std::string::npos ? 0 : begin + 1));
 }
 
 }  // namespace
@@ -32,14 +33,15 @@ void ValidateVideoOptions(const std::string& path, const VideoOptions& o) {
   }
   if (!(std::isfinite(o.fps) && o.fps > 0.0 && o.fps <= 240.0)) {
     std::ostringstream s;
-    s << what << ": fps: expected a frame rate in (0, 240] frames per simulated second, got " << o.fps;
+    s << what << ": fps: expected a frame rate in (0, 240] frames per simulated second, got "
+      << o.fps;
     throw RenderError(s.str());
   }
   if (o.crf < 0 || o.crf > 51) {
     throw RenderError(what + ": crf: expected 0 .. 51, got " + std::to_string(o.crf));
   }
-  static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
-                                         "medium", "slow", "slower", "veryslow"};
+  static const char* const kPresets[] = {"ultrafast", "superfast", "veryfast", "faster",  "fast",
+                                         "medium",    "slow",      "slower",   "veryslow"};
   if (std::find(std::begin(kPresets), std::end(kPresets), o.preset) == std::end(kPresets)) {
     throw RenderError(what + ": preset: expected an x264 preset (ultrafast .. veryslow), got '" +
                       o.preset + "'");
@@ -61,12 +63,40 @@ VideoWriter::VideoWriter(const std::string& path, const VideoOptions& options)
   // beside the simulation, which with the renderer keeps the other core busy (on this 2-core
   // machine more encoder threads only contend). -fflags +bitexact keeps ffmpeg's version string
   // out of the file, so the same frames give the same bytes.
-  const std::vector<std::string> argv = {
-      options.ffmpeg, "-hide_banner", "-nostats", "-loglevel", "error", "-y",
-      "-f", "rawvideo", "-pix_fmt", "rgb24", "-video_size", size, "-framerate", fps, "-i", "pipe:0",
-      "-an", "-c:v", "libx264", "-preset", options.preset, "-crf", std::to_string(options.crf),
-      "-threads", "1", "-pix_fmt", "yuv420p", "-fflags", "+bitexact", "-movflags", "+faststart", "-f", "mp4",
-      tmp_path_};
+  const std::vector<std::string> argv = {options.ffmpeg,
+                                         "-hide_banner",
+                                         "-nostats",
+                                         "-loglevel",
+                                         "error",
+                                         "-y",
+                                         "-f",
+                                         "rawvideo",
+                                         "-pix_fmt",
+                                         "rgb24",
+                                         "-video_size",
+                                         size,
+                                         "-framerate",
+                                         fps,
+                                         "-i",
+                                         "pipe:0",
+                                         "-an",
+                                         "-c:v",
+                                         "libx264",
+                                         "-preset",
+                                         options.preset,
+                                         "-crf",
+                                         std::to_string(options.crf),
+                                         "-threads",
+                                         "1",
+                                         "-pix_fmt",
+                                         "yuv420p",
+                                         "-fflags",
+                                         "+bitexact",
+                                         "-movflags",
+                                         "+faststart",
+                                         "-f",
+                                         "mp4",
+                                         tmp_path_};
   ffmpeg_ = std::make_unique<Subprocess>(argv, true);
 }
 

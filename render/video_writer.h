@@ -3,7 +3,8 @@
 // from an argument vector (render/subprocess.h), never through a shell. The frame rate is in sim
 // time: the caller adds one frame per 1/fps simulated seconds (render/frame_clock.h), so a 60 s run
 // at 30 fps is a 60 s video whatever the physics step or the wall-clock speed.
-// ffmpeg writes `path`.tmp, renamed to `path` by Finish(); a run that fails leaves no partial video.
+// ffmpeg writes `path`.tmp, renamed to `path` by Finish(); a run that fails leaves no partial
+// video.
 #include <memory>
 #include <string>
 
@@ -13,12 +14,12 @@
 namespace capsim::render {
 
 struct VideoOptions {
-  int width = 640;              // pixels, even (yuv420p halves the chroma resolution)
-  int height = 480;             // pixels, even
-  double fps = 30.0;            // frames per simulated second, in (0, 240]
-  int crf = 20;                 // x264 constant rate factor, 0 (lossless) .. 51; 20 looks clean
+  int width = 640;                  // pixels, even (yuv420p halves the chroma resolution)
+  int height = 480;                 // pixels, even
+  double fps = 30.0;                // frames per simulated second, in (0, 240]
+  int crf = 20;                     // x264 constant rate factor, 0 (lossless) .. 51; 20 looks clean
   std::string preset = "veryfast";  // x264 speed/size trade-off: ultrafast .. veryslow
-  std::string ffmpeg = "ffmpeg";  // program name (searched in $PATH) or path
+  std::string ffmpeg = "ffmpeg";    // program name (searched in $PATH) or path
 };
 
 // Throws RenderError before anything starts: "video <path>: ..." for an odd or out-of-range

@@ -1,9 +1,9 @@
 #include "render/bitmap_font.h"
 
+#include <gtest/gtest.h>
+
 #include <set>
 #include <string>
-
-#include <gtest/gtest.h>
 
 namespace capsim::render {
 namespace {

@@ -62,7 +62,7 @@ TEST(Camera, ProjectUnprojectRoundTrip) {
   const Camera camera = TiltedCamera();
   // includes the image corners and centre, near and far depths
   for (const Eigen::Vector2d& uv : {Eigen::Vector2d(0, 0), Eigen::Vector2d(160, 120),
-                                   Eigen::Vector2d(80, 60), Eigen::Vector2d(13.25, 101.5)}) {
+                                    Eigen::Vector2d(80, 60), Eigen::Vector2d(13.25, 101.5)}) {
     for (double z : {0.02, 0.9, 30.0}) {
       const Eigen::Vector3d p_WQ = UnprojectPixel(camera, 160, 120, uv, z);
       const auto back = ProjectToPixel(camera, 160, 120, p_WQ);
@@ -87,7 +87,7 @@ TEST(Camera, GlMatricesMatchProjection) {
   const int h = 90;
   const Eigen::Matrix4d pv = CalcGlProjectionMatrix(camera, w, h) * CalcGlViewMatrix(camera);
   for (const Eigen::Vector3d& p : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.1, 0.2, -0.05),
-                                  Eigen::Vector3d(-0.3, 0.1, 0.2)}) {
+                                   Eigen::Vector3d(-0.3, 0.1, 0.2)}) {
     const Eigen::Vector4d clip = pv * p.homogeneous();
     const Eigen::Vector3d ndc = clip.head<3>() / clip.w();
     // glViewport: window x = (ndc + 1) w / 2 from the left, y = (ndc + 1) h / 2 from the bottom
@@ -103,13 +103,14 @@ TEST(Camera, GlMatricesMatchProjection) {
 }
 
 TEST(Camera, OverviewFramesTheWholeBox) {
-  const Eigen::AlignedBox3d bounds(Eigen::Vector3d(-0.4, -0.3, 0.0), Eigen::Vector3d(0.5, 0.3, 0.8));
+  const Eigen::AlignedBox3d bounds(Eigen::Vector3d(-0.4, -0.3, 0.0),
+                                   Eigen::Vector3d(0.5, 0.3, 0.8));
   for (double azimuth : {-2.0, -1.0, 0.5}) {
     const Camera camera = MakeOverviewCamera(bounds, azimuth, 0.6);
     ValidateCamera(camera, "overview");
     for (int corner = 0; corner < 8; ++corner) {
-      const auto uv = ProjectToPixel(camera, 640, 480, bounds.corner(
-                                                        static_cast<Eigen::AlignedBox3d::CornerType>(corner)));
+      const auto uv = ProjectToPixel(
+          camera, 640, 480, bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner)));
       ASSERT_TRUE(uv.has_value());
       EXPECT_GT(uv->x(), 0.0);
       EXPECT_LT(uv->x(), 640.0);

@@ -32,7 +32,7 @@ TEST(FrameClock, SixtySecondsAtThirtyFpsIsSixtySecondsOfVideo) {
 TEST(FrameClock, LongStepsRepeatFrames) {
   FrameClock clock(30.0, 1.0);
   EXPECT_EQ(clock.FramesDue(0.0), 1);
-  EXPECT_EQ(clock.FramesDue(0.1), 3);    // frames at 1/30, 2/30, 3/30 s
+  EXPECT_EQ(clock.FramesDue(0.1), 3);  // frames at 1/30, 2/30, 3/30 s
   EXPECT_EQ(clock.FramesDue(0.1), 0);
   EXPECT_EQ(clock.FramesDue(0.999), 26);  // up to frame 29 at 0.9667 s
   EXPECT_EQ(clock.emitted(), 30);

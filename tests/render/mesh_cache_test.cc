@@ -1,7 +1,6 @@
 #include "render/mesh_cache.h"
 
 #include <dirent.h>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -87,7 +86,8 @@ TEST(MeshCache, LoadsTheProjectMeshes) {
   std::vector<std::string> paths;
   while (dirent* e = readdir(d)) {
     const std::string name = e->d_name;
-    if (name.size() > 4 && name.substr(name.size() - 4) == ".obj") paths.push_back(dir + "/" + name);
+    if (name.size() > 4 && name.substr(name.size() - 4) == ".obj")
+      paths.push_back(dir + "/" + name);
   }
   closedir(d);
   if (paths.empty()) GTEST_SKIP() << "no .obj files in " << dir;

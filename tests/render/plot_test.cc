@@ -1,9 +1,9 @@
 #include "render/plot.h"
 
-#include <cmath>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "render/png_writer.h"
 #include "render/render_error.h"
@@ -150,7 +150,8 @@ TEST(Plot, LegendShowsEachLabelledSeriesColour) {
   spec.title = "Lateral deviation";
   spec.x_label = "t (s)";
   spec.y_label = "deviation (mm)";
-  spec.series = {Line("desired", {0, 1}, {0, 0}, {1, 0, 0}), Line("actual", {0, 1}, {0.5, 0.2}, {0, 0, 1})};
+  spec.series = {Line("desired", {0, 1}, {0, 0}, {1, 0, 0}),
+                 Line("actual", {0, 1}, {0.5, 0.2}, {0, 0, 1})};
   spec.series[1].dashed = true;
   const Image image = DrawPlot(spec);
   const PlotLayout l = CalcPlotLayout(spec);

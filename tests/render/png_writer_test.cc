@@ -15,8 +15,9 @@ Image Gradient(int w, int h) {
   Image image(w, h);
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
-      image.set(x, y, {static_cast<std::uint8_t>(x * 7), static_cast<std::uint8_t>(y * 13),
-                       static_cast<std::uint8_t>((x * y) % 256)});
+      image.set(x, y,
+                {static_cast<std::uint8_t>(x * 7), static_cast<std::uint8_t>(y * 13),
+                 static_cast<std::uint8_t>((x * y) % 256)});
     }
   }
   return image;
@@ -50,7 +51,9 @@ TEST(PngWriter, UnwritablePathFailsNamingItAndLeavesNothing) {
     WritePng(Gradient(4, 4), "/nonexistent/dir/frame.png");
     FAIL() << "expected RenderError";
   } catch (const RenderError& e) {
-    EXPECT_THAT(e.what(), MatchesRegex("/nonexistent/dir/frame.png: cannot write PNG: No such file or directory"));
+    EXPECT_THAT(
+        e.what(),
+        MatchesRegex("/nonexistent/dir/frame.png: cannot write PNG: No such file or directory"));
   }
   EXPECT_THROW(CheckWritablePath("/nonexistent/dir/x.mp4", "video"), RenderError);
   const std::string dir = testing::MakeTempDir("png_ok");
@@ -63,7 +66,8 @@ TEST(PngWriter, ReadRejectsNonPng) {
   const std::string dir = testing::MakeTempDir("png_bad");
   testing::WriteTextFile(dir + "/fake.png", "not a png at all");
   EXPECT_THAT([&] { ReadPng(dir + "/fake.png"); },
-              ::testing::ThrowsMessage<RenderError>(MatchesRegex(".*fake.png: cannot read PNG: not a PNG file")));
+              ::testing::ThrowsMessage<RenderError>(
+                  MatchesRegex(".*fake.png: cannot read PNG: not a PNG file")));
 }
 
 }  // namespace

@@ -1,9 +1,9 @@
 #include "render/primitive_mesh.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <gtest/gtest.h>
 
 namespace capsim::render {
 namespace {
@@ -29,7 +29,8 @@ double SignedVolume(const TriangleMesh& mesh) {
 void ExpectUnitOutwardNormals(const TriangleMesh& mesh, double half_straight) {
   ASSERT_EQ(mesh.positions.size(), mesh.normals.size());
   for (int v = 0; v < mesh.vertex_count(); ++v) {
-    const Eigen::Vector3d p(mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]);
+    const Eigen::Vector3d p(mesh.positions[3 * v], mesh.positions[3 * v + 1],
+                            mesh.positions[3 * v + 2]);
     const Eigen::Vector3d n(mesh.normals[3 * v], mesh.normals[3 * v + 1], mesh.normals[3 * v + 2]);
     EXPECT_NEAR(n.norm(), 1.0, 1e-6);  // float storage: ~1e-7 relative
     const Eigen::Vector3d axis_point(0, 0, std::clamp(p.z(), -half_straight, half_straight));
@@ -48,7 +49,8 @@ TEST(PrimitiveMesh, BoxHasExactVolumeAndBounds) {
   EXPECT_TRUE(box.bounds.min().isApprox(-0.5 * size, 1e-7));
   EXPECT_TRUE(box.bounds.max().isApprox(0.5 * size, 1e-7));
   for (int v = 0; v < box.vertex_count(); ++v) {
-    const Eigen::Vector3d p(box.positions[3 * v], box.positions[3 * v + 1], box.positions[3 * v + 2]);
+    const Eigen::Vector3d p(box.positions[3 * v], box.positions[3 * v + 1],
+                            box.positions[3 * v + 2]);
     const Eigen::Vector3d n(box.normals[3 * v], box.normals[3 * v + 1], box.normals[3 * v + 2]);
     // a face normal is the axis whose coordinate sits on the face
     const int axis = static_cast<int>(std::abs(n.x()) > 0.5 ? 0 : (std::abs(n.y()) > 0.5 ? 1 : 2));

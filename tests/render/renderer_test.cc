@@ -110,9 +110,9 @@ TEST(Renderer, SphereFollowsProjectionAcrossTheImage) {
   options.grid = false;
   Renderer renderer(options);
   const Camera camera = TestCamera();
-  for (const Eigen::Vector2d& uv : {Eigen::Vector2d(20, 15), Eigen::Vector2d(140, 20),
-                                   Eigen::Vector2d(80, 60), Eigen::Vector2d(25, 105),
-                                   Eigen::Vector2d(150, 110)}) {
+  for (const Eigen::Vector2d& uv :
+       {Eigen::Vector2d(20, 15), Eigen::Vector2d(140, 20), Eigen::Vector2d(80, 60),
+        Eigen::Vector2d(25, 105), Eigen::Vector2d(150, 110)}) {
     RenderFrame frame;
     DrawItem sphere;
     sphere.geometry.kind = Geometry::Kind::kSphere;
@@ -203,8 +203,9 @@ TEST(Renderer, DrawsOverlaysWhereProjected) {
   frame.arrows.push_back(arrow);
   const Image image = renderer.Render(frame, camera);
   // the polyline's corner and the midpoints of its two segments are red (lines are 2 px wide)
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.0, -0.05, 0.0), Eigen::Vector3d(0.05, -0.05, 0.0),
-                                  Eigen::Vector3d(0.05, 0.0, 0.0)}) {
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0.0, -0.05, 0.0), Eigen::Vector3d(0.05, -0.05, 0.0),
+        Eigen::Vector3d(0.05, 0.0, 0.0)}) {
     const Eigen::Vector2d uv = *ProjectToPixel(camera, kWidth, kHeight, p);
     bool found = false;
     for (int dy = -1; dy <= 1; ++dy) {
@@ -251,7 +252,8 @@ TEST(Renderer, RejectsZeroAndHugeResolutions) {
   RenderOptions options = SmallOptions();
   options.width = 0;
   EXPECT_THAT([&] { Renderer r(options); }, ::testing::ThrowsMessage<RenderError>(MatchesRegex(
-      "render options: resolution: expected a resolution between 1x1 and 8192x8192 pixels, got 0x120")));
+                                                "render options: resolution: expected a resolution "
+                                                "between 1x1 and 8192x8192 pixels, got 0x120")));
   options.width = 100000;
   options.height = 100000;
   EXPECT_THAT([&] { Renderer r(options); },
@@ -266,7 +268,8 @@ TEST(Renderer, RejectsBadItemsNamingThem) {
   RenderFrame frame = KnownScene();
   frame.items[1].geometry.length = 0.01;  // shorter than its 0.016 m diameter
   EXPECT_THAT(RenderErrorOf(frame, TestCamera()),
-              MatchesRegex("render frame: items\\[1\\]: length: expected a capsule length >= 2 \\* radius"));
+              MatchesRegex(
+                  "render frame: items\\[1\\]: length: expected a capsule length >= 2 \\* radius"));
   frame = KnownScene();
   frame.items[0].geometry.size.y() = 0.0;
   EXPECT_THAT(RenderErrorOf(frame, TestCamera()), HasSubstr("items[0]: size"));

@@ -1,8 +1,8 @@
 #include "render/run_plots.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "render/png_writer.h"
 #include "test_util.h"
@@ -37,8 +37,8 @@ TEST(RunPlots, ConvertToPaperUnitsAndDraw) {
   const PlotSpec head = MakeHeadingErrorPlot(t, heading);
   EXPECT_NEAR(head.series.back().y[5], heading[5] * 180.0 / M_PI, 1e-12);
   const std::string dir = testing::MakeTempDir("run_plots");
-  for (const auto& [name, spec] : {std::pair<std::string, PlotSpec>{"path", path}, {"lateral", lat},
-                                   {"heading", head}}) {
+  for (const auto& [name, spec] :
+       {std::pair<std::string, PlotSpec>{"path", path}, {"lateral", lat}, {"heading", head}}) {
     WritePlotPng(spec, dir + "/" + name + ".png");
     const Image image = ReadPng(dir + "/" + name + ".png");
     EXPECT_EQ(image.width(), spec.width);

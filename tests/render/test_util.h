@@ -4,10 +4,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <Eigen/Core>
 #include <fstream>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "render/image.h"
 
@@ -16,7 +15,8 @@ namespace capsim::render::testing {
 // A new empty folder under $TMPDIR (or /tmp), named after the test.
 inline std::string MakeTempDir(const std::string& tag) {
   const char* base = std::getenv("TMPDIR");
-  std::string pattern = std::string(base != nullptr ? base : "/tmp") + "/capsim_render_" + tag + "_XXXXXX";
+  std::string pattern =
+      std::string(base != nullptr ? base : "/tmp") + "/capsim_render_" + tag + "_XXXXXX";
   char* made = mkdtemp(pattern.data());
   return made != nullptr ? std::string(made) : std::string();
 }

@@ -1,11 +1,11 @@
 #include "render/video_writer.h"
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <map>
 #include <sstream>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "render/render_error.h"
 #include "render/subprocess.h"
@@ -30,12 +30,12 @@ Image MovingSquare(int w, int h, int k) {
 std::map<std::string, std::string> Probe(const std::string& path) {
   std::string out;
   std::string err;
-  const int code = RunProcess({"ffprobe", "-v", "error", "-select_streams", "v:0", "-count_frames",
-                               "-show_entries",
-                               "stream=codec_name,pix_fmt,width,height,nb_read_frames,r_frame_rate:"
-                               "format=duration",
-                               "-of", "default=noprint_wrappers=1", path},
-                              &out, &err);
+  const int code = RunProcess(
+      {"ffprobe", "-v", "error", "-select_streams", "v:0", "-count_frames", "-show_entries",
+       "stream=codec_name,pix_fmt,width,height,nb_read_frames,r_frame_rate:"
+       "format=duration",
+       "-of", "default=noprint_wrappers=1", path},
+      &out, &err);
   EXPECT_EQ(code, 0) << err;
   std::map<std::string, std::string> values;
   std::istringstream lines(out);
@@ -132,8 +132,10 @@ TEST(VideoWriter, RejectsBadOptionsNamingThePath) {
     return "";
   };
   EXPECT_EQ(error_of(path, Small(30)), "");
-  EXPECT_THAT(error_of("/nonexistent/dir/run.mp4", Small(30)),
-              MatchesRegex("video /nonexistent/dir/run.mp4: cannot create the file: No such file or directory"));
+  EXPECT_THAT(
+      error_of("/nonexistent/dir/run.mp4", Small(30)),
+      MatchesRegex(
+          "video /nonexistent/dir/run.mp4: cannot create the file: No such file or directory"));
   VideoOptions o = Small(30);
   o.width = 161;
   EXPECT_THAT(error_of(path, o), HasSubstr("expected an even width and height"));
@@ -160,8 +162,9 @@ TEST(VideoWriter, WrongFrameSizeFailsAndLeavesNoFile) {
   const std::string path = dir + "/run.mp4";
   VideoWriter writer(path, Small(30));
   writer.AddFrame(MovingSquare(160, 120, 0));
-  EXPECT_THAT([&] { writer.AddFrame(MovingSquare(80, 60, 1)); },
-              ::testing::ThrowsMessage<RenderError>(HasSubstr("expected frames of 160x120, got 80x60")));
+  EXPECT_THAT(
+      [&] { writer.AddFrame(MovingSquare(80, 60, 1)); },
+      ::testing::ThrowsMessage<RenderError>(HasSubstr("expected frames of 160x120, got 80x60")));
   EXPECT_FALSE(testing::FileExists(path));
   EXPECT_FALSE(testing::FileExists(path + ".tmp"));
 }
@@ -189,8 +192,8 @@ TEST(VideoWriter, FailingEncoderIsReported) {
     for (int k = 0; k < 200; ++k) writer.AddFrame(MovingSquare(160, 120, k));
     writer.Finish();
   };
-  EXPECT_THAT(write_all, ::testing::ThrowsMessage<RenderError>(
-                             MatchesRegex("video .*run.mp4: ffmpeg (stopped|failed) \\(exit code 1\\).*")));
+  EXPECT_THAT(write_all, ::testing::ThrowsMessage<RenderError>(MatchesRegex(
+                             "video .*run.mp4: ffmpeg (stopped|failed) \\(exit code 1\\).*")));
   EXPECT_FALSE(testing::FileExists(path));
   EXPECT_FALSE(testing::FileExists(path + ".tmp"));
 }

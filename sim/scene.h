@@ -41,7 +41,7 @@ struct CapsuleSpec {
   Eigen::Vector3d magnet_offset = Eigen::Vector3d::Zero();  // p_CcmCm_C: magnet centre from COM, m
   magnetics::CylinderMagnet magnet = magnetics::kPaperCapsule;  // magnetized along Cz (the heading)
   double friction = 0.3;            // Coulomb coefficient against barriers and floor
-  PoseSpec initial;                 // X_WC at t = 0 (Cz = heading)
+  PoseSpec initial;                 // X_WC at t = 0 (Cz = heading); key absent: resting on the default floor, (0, 0, radius), heading +x
   std::string mesh;                 // visual mesh (absolute path after loading); empty: a primitive
   Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();  // mesh units to m, per axis (as URDF scale)
 };
@@ -55,7 +55,8 @@ struct TetherSpec {
   double torsional_stiffness = 1e-4;  // GJ, N m^2
   double damping = 1e-4;            // bending/torsion damping per unit length, N m^2 s (c = damping / link length)
   double friction = 0.3;            // Coulomb coefficient
-  PoseSpec anchor;                  // pose of the tether root; the tether leaves along the anchor's +x
+  PoseSpec anchor;                  // pose of the tether root; the tether leaves along the anchor's +x;
+                                    // key absent: laid straight behind the capsule (root = rear end - length * heading, +x = heading)
   bool anchor_fixed = true;         // true: root clamped at the anchor; false: free end (slides through barriers/posts)
   std::string mesh;                 // visual mesh of one link (absolute path after loading); empty: a primitive
   Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();  // mesh units to m, per axis (as URDF scale)

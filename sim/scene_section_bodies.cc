@@ -39,7 +39,10 @@ void ParseCapsuleSection(const scene_yaml::SourceInfo& src, const YAML::Node& no
   ReadMagnet(magnet, &c.magnet);
   magnet.Finish();
   r.Read("friction", &c.friction, Range::Closed(0, 10));
-  r.Read("initial", &c.initial);
+  if (!r.Read("initial", &c.initial)) {
+    // resting on the default floor (top at z = 0), horizontal, heading +x (Cz = Ry(pi/2) z = x)
+    c.initial = PoseSpec{Eigen::Vector3d(0, 0, c.radius), Eigen::Vector3d(0, 0.5 * magnetics::kPi, 0)};
+  }
   r.ReadFile("mesh", &c.mesh, "the capsule's mesh");
   r.Read("mesh_scale", &c.mesh_scale, Range::Positive());
   r.Finish();
@@ -84,7 +87,17 @@ void ParseTetherSection(const scene_yaml::SourceInfo& src, const YAML::Node& nod
   r.Read("torsional_stiffness", &t.torsional_stiffness, Range::NonNegative());
   r.Read("damping", &t.damping, Range::NonNegative());
   r.Read("friction", &t.friction, Range::Closed(0, 10));
-  r.Read("anchor", &t.anchor);
+  if (!r.Read("anchor", &t.anchor)) {
+    // laid straight behind the capsule (parsed before the tether): the root `length` back from the
+    // capsule's rear end along its heading, leaving along +x = the heading
+    const Eigen::Isometry3d X_WC = scene->capsule.initial.ToIsometry();
+    const Eigen::Vector3d heading = X_WC.linear().col(2);
+    const Eigen::Vector3d p_WRear = X_WC * Eigen::Vector3d(0, 0, -0.5 * scene->capsule.length);
+    Eigen::Isometry3d X_WK = Eigen::Isometry3d::Identity();
+    X_WK.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), heading).toRotationMatrix();
+    X_WK.translation() = p_WRear - t.length * heading;
+    t.anchor = PoseSpec::FromIsometry(X_WK);
+  }
   r.Read("anchor_fixed", &t.anchor_fixed);
   r.ReadFile("mesh", &t.mesh, "the tether link's mesh");
   r.Read("mesh_scale", &t.mesh_scale, Range::Positive());

@@ -102,6 +102,8 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
   };
   add_box(scene.floor, false);
   for (const BoxSpec& b : scene.barriers) add_box(b, true);
+  world_box_.extend(scene.capsule.initial.position);
+  world_box_.extend(scene.tether.anchor.position);
   world_box_.min().array() -= options.world_margin;
   world_box_.max().array() += options.world_margin;
 

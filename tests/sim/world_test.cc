@@ -1,0 +1,170 @@
+// The physics world on tiny scenes built in code: precision, passivity, magnetic statics,
+// determinism.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "magnetics/cylinder_field.h"
+#include "sim/world.h"
+
+namespace capsim::sim {
+namespace {
+
+TEST(Bullet, ScalarIsDouble) { EXPECT_EQ(sizeof(btScalar), sizeof(double)); }
+
+// A scene with the floor far below (no contact), no barriers: a clamped horizontal tether of 10
+// links ending in the capsule, the EPM parked 10 m away (|f| ~ 4e-8 N: no input).
+Scene FreeTetherScene(double damping) {
+  Scene s;
+  s.floor.pose.position = Eigen::Vector3d(0, 0, -5);
+  s.tether.links = 10;
+  s.tether.length = 0.2;
+  s.tether.mass = 0.01;
+  s.tether.diameter = 0.006;
+  s.tether.bending_stiffness = 1e-4;
+  s.tether.torsional_stiffness = 1e-4;
+  s.tether.damping = damping;
+  s.tether.anchor.position = Eigen::Vector3d(0, 0, 0.5);
+  s.capsule.initial.position = Eigen::Vector3d(0.2 + 0.011, 0, 0.5);
+  s.capsule.initial.rpy = Eigen::Vector3d(0, M_PI / 2, 0);  // Cz = +x
+  s.physics.dt = 1e-3;
+  return s;
+}
+
+// Energy drift is measured against the energy the swing exchanges (the largest kinetic energy
+// reached), since the total itself is near zero with z = 0 as the gravity reference.
+struct EnergyTrace {
+  double start = 0, max_total = -1e300, min_total = 1e300, max_kinetic = 0, max_rise = 0;
+};
+
+EnergyTrace RunEnergy(const Scene& scene, tether::SpringMode mode, double seconds) {
+  WorldOptions options;
+  options.spring_mode = mode;
+  World world(scene, nullptr, options);
+  EnergyTrace t;
+  t.start = world.Energy().total();
+  double previous = t.start;
+  const int steps = static_cast<int>(seconds / scene.physics.dt);
+  for (int i = 0; i < steps; ++i) {
+    const StepResult r = world.Step();
+    EXPECT_TRUE(r.ok()) << r.message;
+    if (!r.ok()) break;
+    const TetherEnergy e = world.Energy();
+    t.max_total = std::max(t.max_total, e.total());
+    t.min_total = std::min(t.min_total, e.total());
+    t.max_kinetic = std::max(t.max_kinetic, e.kinetic);
+    t.max_rise = std::max(t.max_rise, e.total() - previous);
+    previous = e.total();
+  }
+  return t;
+}
+
+// Symplectic Euler with explicit springs conserves a shadow energy: the total stays within
+// O(h w) of its start. This tether swings with w up to ~500 rad/s (h w ~ 0.5) in its highest,
+// barely excited modes; 1 % of the exchanged energy is the bound.
+TEST(World, EnergyIsConservedWithoutDampingInputOrContact) {
+  const EnergyTrace t = RunEnergy(FreeTetherScene(0.0), tether::SpringMode::kExplicit, 10.0);
+  ASSERT_GT(t.max_kinetic, 1e-4);
+  EXPECT_LT(std::max(t.max_total - t.start, t.start - t.min_total), 0.01 * t.max_kinetic)
+      << "start " << t.start << " J, range [" << t.min_total << ", " << t.max_total << "] J";
+}
+
+// Implicit (backward-Euler) springs and dampers only remove energy. Step-to-step rises are bounded
+// by the symplectic gravity/inertia part (1e-6 of the exchanged energy leaves margin for roundoff
+// and the O(h^2) splitting); the total never exceeds its start.
+TEST(World, EnergyNeverGrowsWithImplicitSpringsAndDamping) {
+  for (double damping : {0.0, 1e-5}) {
+    const EnergyTrace t = RunEnergy(FreeTetherScene(damping), tether::SpringMode::kImplicit, 3.0);
+    EXPECT_LE(t.max_total, t.start + 1e-6 * t.max_kinetic) << "damping " << damping;
+    EXPECT_LT(t.max_rise, 1e-3 * t.max_kinetic) << "damping " << damping;
+  }
+}
+
+// Capsule pressed from below against a plate (underside z = 0.030) by the EPM 0.1 m above it,
+// magnetized along -x, so the mid-plane field at the capsule points along +x (the capsule's
+// heading). A 1-link, near-massless free tether (1e-6 kg) leaves the capsule's balance alone.
+Scene PressedCapsuleScene() {
+  Scene s;
+  BoxSpec plate;
+  plate.name = "plate";
+  plate.pose.position = Eigen::Vector3d(0, 0, 0.0325);
+  plate.size = Eigen::Vector3d(0.4, 0.4, 0.005);
+  s.barriers.push_back(plate);
+  s.capsule.mass = 0.012;
+  s.capsule.initial.position = Eigen::Vector3d(0, 0, 0.0199);
+  s.capsule.initial.rpy = Eigen::Vector3d(0, M_PI / 2, 0);
+  s.tether.links = 1;
+  s.tether.length = 0.01;
+  s.tether.mass = 1e-6;
+  s.tether.diameter = 0.002;
+  s.tether.bending_stiffness = 1e-7;
+  s.tether.torsional_stiffness = 1e-7;
+  s.tether.damping = 1e-8;
+  s.tether.anchor_fixed = false;
+  s.tether.anchor.position = Eigen::Vector3d(-0.011 - 0.01, 0, 0.0199);
+  return s;
+}
+
+Eigen::Isometry3d EpmAbove() {
+  Eigen::Isometry3d X_WE = Eigen::Isometry3d::Identity();
+  X_WE.linear() = Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();  // Ez = -x
+  X_WE.translation() = Eigen::Vector3d(0, 0, 0.12);
+  return X_WE;
+}
+
+// Settled (2 s), the plate's push plus weight balance the magnetic force: f + m g + f_contact = 0.
+// 1 % of |f| (~2.5 N) is the bound; the heading follows the local field within 0.01 rad
+// (the tether's joint stiffness 2e-5 N m/rad against m |B| ~ 0.1 N m/rad leaves ~1e-4 rad).
+TEST(World, CapsuleUnderFixedEpmSettlesAgainstBarrierInForceBalance) {
+  const Scene scene = PressedCapsuleScene();
+  World world(scene, nullptr);
+  world.SetEpmPose(EpmAbove());
+  for (int i = 0; i < 2000; ++i) {
+    const StepResult r = world.Step();
+    ASSERT_TRUE(r.ok()) << r.message;
+  }
+  const Eigen::Vector3d f = world.magnetic_wrench().force;
+  const Eigen::Vector3d weight = scene.capsule.mass * scene.physics.gravity;
+  const Eigen::Vector3d on_capsule = -world.CapsuleContactForce();
+  EXPECT_GT(f.z(), 1.0) << "expected an attraction of ~2.5 N upward";
+  EXPECT_LT((f + weight + on_capsule).norm(), 0.01 * f.norm())
+      << "f " << f.transpose() << " contact " << on_capsule.transpose();
+  EXPECT_NEAR(world.X_WC().translation().z(), 0.020, 1e-3);  // touching the plate
+  const Eigen::Isometry3d X_WE = world.X_WE();
+  const Eigen::Vector3d B_W =
+      X_WE.linear() * magnetics::CalcCylinderField(scene.epm, X_WE.inverse() * world.p_WCm());
+  const double angle = std::acos(std::clamp(B_W.normalized().dot(world.X_WC().linear().col(2)), -1.0, 1.0));
+  EXPECT_LT(angle, 0.01);
+}
+
+// Same scene twice: bit-identical final state (contacts, warm starting and all).
+TEST(World, SameSceneGivesBitIdenticalState) {
+  std::uint64_t hashes[2];
+  for (std::uint64_t& h : hashes) {
+    World world(PressedCapsuleScene(), nullptr);
+    world.SetEpmPose(EpmAbove());
+    for (int i = 0; i < 1000; ++i) ASSERT_TRUE(world.Step().ok());
+    h = world.StateHash();
+  }
+  std::printf("state hash after 1000 steps: %016llx\n", static_cast<unsigned long long>(hashes[0]));
+  EXPECT_EQ(hashes[0], hashes[1]);
+}
+
+// The checks stop a run that leaves the world and name the step and the body.
+TEST(World, StateCheckNamesStepAndBodyWhenCapsuleLeavesTheWorld) {
+  Scene s = FreeTetherScene(1e-5);
+  s.tether.anchor_fixed = false;  // the whole chain falls past the floor's box (floor only 2 m wide)
+  s.floor.size = Eigen::Vector3d(0.01, 0.01, 0.01);
+  s.floor.pose.position = Eigen::Vector3d(3, 0, -5);
+  World world(s, nullptr);
+  StepResult r;
+  for (int i = 0; i < 5000 && r.ok(); ++i) r = world.Step();
+  EXPECT_EQ(r.status, StepStatus::kOutOfWorld);
+  EXPECT_NE(r.message.find("step "), std::string::npos);
+  EXPECT_NE(r.message.find("capsule"), std::string::npos) << r.message;
+}
+
+}  // namespace
+}  // namespace capsim::sim

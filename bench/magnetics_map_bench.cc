@@ -2,13 +2,13 @@
 // The paper's EPM, 1 mm map over [0, 0.25] x [0, 0.25] m; 4096 fixed pseudo-random query points in
 // the workspace outside the magnet (both hemispheres, all azimuths), cycled so that the cache sees
 // a realistic spread of cells rather than one hot cell.
+#include <benchmark/benchmark.h>
+
 #include <cmath>
 #include <cstdio>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "magnetics/cylinder_field.h"
 #include "magnetics/field_map.h"
@@ -67,7 +67,8 @@ void BM_MapLookupRhoZWithDerivatives(benchmark::State& state) {
   Eigen::Matrix2d db;
   for (auto _ : state) {
     const Eigen::Vector3d& p = points[k];
-    const FieldMapStatus s = map.LookupRhoZ(std::sqrt(p.x() * p.x() + p.y() * p.y()), p.z(), &b, &db);
+    const FieldMapStatus s =
+        map.LookupRhoZ(std::sqrt(p.x() * p.x() + p.y() * p.y()), p.z(), &b, &db);
     benchmark::DoNotOptimize(s);
     benchmark::DoNotOptimize(b);
     benchmark::DoNotOptimize(db);

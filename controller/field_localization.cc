@@ -1,11 +1,11 @@
-// Field localization: (|b_rho|, b_z) -> (rho, |z|) by map search or dipole inversion, each refined by
-// damped Newton steps on its model, then azimuth and hemisphere (see field_localization.h).
+// Field localization: (|b_rho|, b_z) -> (rho, |z|) by map search or dipole inversion, each refined
+// by damped Newton steps on its model, then azimuth and hemisphere (see field_localization.h).
 //
 // Newton on F(x) = B_model(x) - t, x = (rho, z) in the quadrant, t the target: step
-// dx = -J^-1 F with J the model's 2x2 Jacobian d(B_rho, B_z)/d(rho, z), halved until |F| falls and the
-// point stays where the model is defined. The exact model's J comes from its gradient at (rho, 0, z)
-// (dB_x/dx = dB_rho/drho there); the map's from its interpolant's derivatives. Where J is regular
-// this converges quadratically; the line search keeps early steps from leaving the basin.
+// dx = -J^-1 F with J the model's 2x2 Jacobian d(B_rho, B_z)/d(rho, z), halved until |F| falls and
+// the point stays where the model is defined. The exact model's J comes from its gradient at (rho,
+// 0, z) (dB_x/dx = dB_rho/drho there); the map's from its interpolant's derivatives. Where J is
+// regular this converges quadratically; the line search keeps early steps from leaving the basin.
 #include "controller/field_localization.h"
 
 #include <cmath>
@@ -23,11 +23,11 @@ constexpr int kMaxStepHalvings = 40;
 
 // The measurement in E, reduced to the quadrant's target and the azimuth.
 struct Target {
-  double t_rho;   // signed as the model's B_rho in z >= 0: sign(Br) |b_rho|, T
-  double t_z;     // b_z, T
-  double norm;    // |b|, T
-  double b_rho;   // |b_rho| = |(b_x, b_y)|, T
-  double phi;     // azimuth of e_rho: atan2 of sign(Br) (b_y, b_x), rad
+  double t_rho;  // signed as the model's B_rho in z >= 0: sign(Br) |b_rho|, T
+  double t_z;    // b_z, T
+  double norm;   // |b|, T
+  double b_rho;  // |b_rho| = |(b_x, b_y)|, T
+  double phi;    // azimuth of e_rho: atan2 of sign(Br) (b_y, b_x), rad
 };
 
 LocalizationResult Fail(LocalizationStatus status, const char* message) {
@@ -80,7 +80,8 @@ void Finish(const LocalizationConfig& config, const FieldSample& sample, const T
   // position error from the azimuth's uncertainty noise / |b_rho|, over the lever arm rho
   if (rho * noise > config.max_azimuth_error * t.b_rho) {
     r->status = LocalizationStatus::kSingularPlane;
-    r->message = "localization: b_rho ~ 0 off the EPM axis (near its mid-plane): azimuth unobservable";
+    r->message =
+        "localization: b_rho ~ 0 off the EPM axis (near its mid-plane): azimuth unobservable";
   }
 }
 
@@ -166,7 +167,8 @@ bool LocalizationConfig::IsValid(std::string* error) const {
     *error = what;
     return false;
   };
-  if (!(std::isfinite(min_field) && min_field >= 0)) return bad("min_field: expected a finite T >= 0");
+  if (!(std::isfinite(min_field) && min_field >= 0))
+    return bad("min_field: expected a finite T >= 0");
   if (!(std::isfinite(sensor_range) && sensor_range >= 0)) {
     return bad("sensor_range: expected a finite T >= 0 (0: no limit)");
   }

@@ -284,8 +284,8 @@ bool BuildFieldMap(const CylinderMagnet& magnet, const FieldMapGridSpec& grid, F
   try {
     data.resize(static_cast<std::size_t>(n_rho) * n_z * kFieldMapNodeStride);
   } catch (const std::bad_alloc&) {
-    *error = "grid: out of memory for " + std::to_string(n_rho) + " x " + std::to_string(n_z) +
-             " nodes";
+    *error =
+        "grid: out of memory for " + std::to_string(n_rho) + " x " + std::to_string(n_z) + " nodes";
     return false;
   }
   const double nan = std::nan("");

@@ -2,8 +2,8 @@
 // Axisymmetric field map of an axially magnetized cylinder: B_rho, B_z sampled on a uniform
 // (rho, z) grid over one quadrant (rho in [0, rho_max], z in [0, z_max]) together with the exact
 // model's derivatives dB/drho, dB/dz and d2B/drho dz at every node, interpolated by bicubic Hermite
-// (C1 across cells, O(h^4) error in smooth regions). Frame E: origin at the magnet centre, +Ez along
-// its magnetization (magnetics/cylinder_field.h).
+// (C1 across cells, O(h^4) error in smooth regions). Frame E: origin at the magnet centre, +Ez
+// along its magnetization (magnetics/cylinder_field.h).
 //
 // Symmetry used to cover all of space from one quadrant (rotation about Ez and the mirror z -> -z,
 // under which the axial magnetization is an axial vector, so B is even in z and B_rho odd):
@@ -16,11 +16,10 @@
 //
 // Building and loading allocate; Lookup does not. Nothing here throws. Save/load: field_map_io.h;
 // the measured interpolation error: field_map_error.h.
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "magnetics/cylinder_magnet.h"
 
@@ -63,13 +62,13 @@ class FieldMap {
   // O(1) accessors.
   bool empty() const { return n_rho_ == 0; }
   const CylinderMagnet& magnet() const { return magnet_; }
-  double step() const { return step_; }  // m
-  int n_rho() const { return n_rho_; }   // nodes along rho (>= 2 when not empty)
-  int n_z() const { return n_z_; }       // nodes along z (>= 2 when not empty)
+  double step() const { return step_; }                    // m
+  int n_rho() const { return n_rho_; }                     // nodes along rho (>= 2 when not empty)
+  int n_z() const { return n_z_; }                         // nodes along z (>= 2 when not empty)
   double rho_max() const { return (n_rho_ - 1) * step_; }  // m, covered extent
   double z_max() const { return (n_z_ - 1) * step_; }      // m, covered extent
-  double rho_at(int i) const { return i * step_; }          // m, node i along rho
-  double z_at(int j) const { return j * step_; }            // m, node j along z
+  double rho_at(int i) const { return i * step_; }         // m, node i along rho
+  double z_at(int j) const { return j * step_; }           // m, node j along z
   // Node (i, j): kFieldMapNodeStride doubles, see FieldMapNodeSlot. Rho varies fastest.
   const double* node(int i, int j) const {
     return &data_[(static_cast<std::size_t>(j) * n_rho_ + i) * kFieldMapNodeStride];
@@ -104,11 +103,11 @@ class FieldMap {
   void ComputeCellValidity();
 
   CylinderMagnet magnet_{0, 0, 0};
-  double step_ = 0;          // m
-  double inv_step_ = 0;      // 1/m
+  double step_ = 0;      // m
+  double inv_step_ = 0;  // 1/m
   int n_rho_ = 0;
   int n_z_ = 0;
-  std::vector<double> data_;          // n_rho * n_z * kFieldMapNodeStride
+  std::vector<double> data_;              // n_rho * n_z * kFieldMapNodeStride
   std::vector<std::uint8_t> cell_valid_;  // (n_rho - 1) * (n_z - 1)
 };
 
@@ -123,7 +122,8 @@ std::string ValidateFieldMapSpec(const CylinderMagnet& magnet, const FieldMapGri
 // Samples the exact model (magnetics/cylinder_field.h) at every node: B_rho, B_z from the field,
 // dB/drho, dB/dz from its gradient and d2B/drho dz from its Hessian, all evaluated at (rho, 0, z)
 // where rho = x. Nodes on the side-wall sheet itself (only corners of excluded cells) are stored as
-// the exact model gives them, NaN on the edge ring. Returns false with *error set on an invalid spec.
+// the exact model gives them, NaN on the edge ring. Returns false with *error set on an invalid
+// spec.
 bool BuildFieldMap(const CylinderMagnet& magnet, const FieldMapGridSpec& grid, FieldMap* map,
                    std::string* error);
 

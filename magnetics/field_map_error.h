@@ -4,9 +4,9 @@
 // Relative error at Q: |B_map(Q) - B_exact(Q)| / |B_exact(Q)| (vector norms). Samples lie strictly
 // inside every valid cell, off all nodes and cell edges, on an n x n pattern t, s = (k + 1/2) / n,
 // which for odd n includes the cell centre, where the Hermite error is typically largest. Samples
-// closer than `clearance` to the side-wall current sheet (rho = R, |z| <= L/2) are skipped: near the
-// edge ring the field's derivatives diverge and every fixed-step interpolant loses accuracy, so the
-// figure that matters for localization is the one at a stated clearance. Nothing here throws.
+// closer than `clearance` to the side-wall current sheet (rho = R, |z| <= L/2) are skipped: near
+// the edge ring the field's derivatives diverge and every fixed-step interpolant loses accuracy, so
+// the figure that matters for localization is the one at a stated clearance. Nothing here throws.
 #include <cstdint>
 #include <vector>
 

@@ -145,7 +145,8 @@ std::string FormatFieldMapHeader(const FieldMap& map) {
 }
 
 FieldMapIoResult SaveFieldMap(const FieldMap& map, const std::string& path) {
-  if (map.empty()) return Fail(FieldMapIoStatus::kWriteFailed, path, "refusing to save an empty map");
+  if (map.empty())
+    return Fail(FieldMapIoStatus::kWriteFailed, path, "refusing to save an empty map");
   const std::string tmp = path + ".tmp";
   std::string header;
   std::vector<unsigned char> bytes;
@@ -183,8 +184,8 @@ FieldMapIoResult LoadFieldMap(const std::string& path, FieldMap* map) {
   *map = FieldMap();
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (f == nullptr) {
-    return Fail(FieldMapIoStatus::kCannotOpen, path, std::string("cannot open: ") +
-                                                         std::strerror(errno));
+    return Fail(FieldMapIoStatus::kCannotOpen, path,
+                std::string("cannot open: ") + std::strerror(errno));
   }
   FileCloser closer{f};
   try {
@@ -213,10 +214,9 @@ FieldMapIoResult LoadFieldMap(const std::string& path, FieldMap* map) {
     }
 
     // key -> value, each exactly once
-    const char* const kKeys[] = {"magnet.radius", "magnet.length", "magnet.remanence",
-                                 "grid.step",     "grid.n_rho",    "grid.n_z",
-                                 "units",         "node_layout",   "node_order",
-                                 "data",          "checksum"};
+    const char* const kKeys[] = {
+        "magnet.radius", "magnet.length", "magnet.remanence", "grid.step", "grid.n_rho", "grid.n_z",
+        "units",         "node_layout",   "node_order",       "data",      "checksum"};
     constexpr int kNumKeys = sizeof(kKeys) / sizeof(kKeys[0]);
     std::string values[kNumKeys];
     bool seen[kNumKeys] = {};
@@ -278,9 +278,9 @@ FieldMapIoResult LoadFieldMap(const std::string& path, FieldMap* map) {
                   "magnet.length: expected a finite number > 0 (m), got \"" + values[1] + "\"");
     }
     if (!number(2, &magnet.remanence) || magnet.remanence == 0) {
-      return Fail(FieldMapIoStatus::kBadHeader, path,
-                  "magnet.remanence: expected a finite non-zero number (T), got \"" + values[2] +
-                      "\"");
+      return Fail(
+          FieldMapIoStatus::kBadHeader, path,
+          "magnet.remanence: expected a finite non-zero number (T), got \"" + values[2] + "\"");
     }
     if (!number(3, &step) || !(step > 0)) {
       return Fail(FieldMapIoStatus::kBadHeader, path,
@@ -304,14 +304,14 @@ FieldMapIoResult LoadFieldMap(const std::string& path, FieldMap* map) {
                   std::string("units: expected \"") + kUnitsLine + "\", got \"" + values[6] + "\"");
     }
     if (values[7] != kLayoutLine) {
-      return Fail(FieldMapIoStatus::kBadHeader, path,
-                  std::string("node_layout: expected \"") + kLayoutLine + "\", got \"" + values[7] +
-                      "\"");
+      return Fail(
+          FieldMapIoStatus::kBadHeader, path,
+          std::string("node_layout: expected \"") + kLayoutLine + "\", got \"" + values[7] + "\"");
     }
     if (values[8] != kOrderLine) {
-      return Fail(FieldMapIoStatus::kBadHeader, path,
-                  std::string("node_order: expected \"") + kOrderLine + "\", got \"" + values[8] +
-                      "\"");
+      return Fail(
+          FieldMapIoStatus::kBadHeader, path,
+          std::string("node_order: expected \"") + kOrderLine + "\", got \"" + values[8] + "\"");
     }
     const std::size_t n_values =
         static_cast<std::size_t>(n_rho) * static_cast<std::size_t>(n_z) * kFieldMapNodeStride;
@@ -337,8 +337,8 @@ FieldMapIoResult LoadFieldMap(const std::string& path, FieldMap* map) {
     const std::size_t got = std::fread(bytes, 1, n_bytes, f);
     if (got != n_bytes) {
       return Fail(FieldMapIoStatus::kTruncated, path,
-                  "truncated: header declares " + std::to_string(n_bytes) + " data bytes, file holds " +
-                      std::to_string(got));
+                  "truncated: header declares " + std::to_string(n_bytes) +
+                      " data bytes, file holds " + std::to_string(got));
     }
     if (std::fgetc(f) != EOF) {
       return Fail(FieldMapIoStatus::kCorrupt, path,
@@ -352,8 +352,8 @@ FieldMapIoResult LoadFieldMap(const std::string& path, FieldMap* map) {
     }
     SwapBytesIfBigEndian(bytes, n_values);
     std::string error;
-    if (!map->Assign(magnet, step, static_cast<int>(n_rho), static_cast<int>(n_z),
-                     std::move(data), &error)) {
+    if (!map->Assign(magnet, step, static_cast<int>(n_rho), static_cast<int>(n_z), std::move(data),
+                     &error)) {
       const bool non_finite = error.find("non-finite") != std::string::npos;
       return Fail(non_finite ? FieldMapIoStatus::kNonFiniteData : FieldMapIoStatus::kBadHeader,
                   path, error);

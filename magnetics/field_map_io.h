@@ -1,6 +1,7 @@
 #pragma once
-// Field-map files: a self-describing text header followed by the node data as raw IEEE-754 binary64,
-// little-endian, so a save/load round trip is bit-exact and the header can be read with `head`.
+// Field-map files: a self-describing text header followed by the node data as raw IEEE-754
+// binary64, little-endian, so a save/load round trip is bit-exact and the header can be read with
+// `head`.
 //
 //   capsim-field-map 1
 //   # <free comment lines start with '#'>
@@ -33,13 +34,13 @@ inline constexpr const char* kFieldMapFormatName = "capsim-field-map";
 
 enum class FieldMapIoStatus {
   kOk,
-  kCannotOpen,      // the file cannot be opened (missing, unreadable, or the directory is absent)
-  kBadHeader,       // not a field-map file, a malformed/missing/unknown key, or invalid values
-  kWrongVersion,    // a field-map file of another format version
-  kTruncated,       // fewer data bytes than the header declares
-  kCorrupt,         // trailing bytes after the data, or a checksum mismatch
-  kNonFiniteData,   // NaN or infinity in a node that a valid cell uses
-  kWriteFailed,     // saving: the temporary file could not be written or renamed
+  kCannotOpen,     // the file cannot be opened (missing, unreadable, or the directory is absent)
+  kBadHeader,      // not a field-map file, a malformed/missing/unknown key, or invalid values
+  kWrongVersion,   // a field-map file of another format version
+  kTruncated,      // fewer data bytes than the header declares
+  kCorrupt,        // trailing bytes after the data, or a checksum mismatch
+  kNonFiniteData,  // NaN or infinity in a node that a valid cell uses
+  kWriteFailed,    // saving: the temporary file could not be written or renamed
 };
 const char* FieldMapIoStatusName(FieldMapIoStatus status);
 

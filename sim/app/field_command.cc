@@ -1,7 +1,8 @@
-// The field calculator: `capsim field | wrench | jacobian | map build` (issue 2). Thin front end over
-// magnetics/: parse and validate every argument here (one-line UsageError naming it, exit 2, nothing
-// on stdout), call the library, print JSON with every double at 17 significant digits (%.17g
-// round-trips binary64 exactly, so a reader recovers the library's values bit for bit).
+// The field calculator: `capsim field | wrench | jacobian | map build` (issue 2). Thin front end
+// over magnetics/: parse and validate every argument here (one-line UsageError naming it, exit 2,
+// nothing on stdout), call the library, print JSON with every double at 17 significant digits
+// (%.17g round-trips binary64 exactly, so a reader recovers the library's values bit for bit).
+#include <Eigen/Core>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -9,8 +10,6 @@
 #include <string>
 #include <system_error>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "magnetics/cylinder_field.h"
 #include "magnetics/cylinder_magnet.h"
@@ -44,8 +43,8 @@ std::vector<std::string> SplitCommas(const std::string& text) {
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = text.find(',', start);
-    std::string part = text.substr(start, comma == std::string::npos ? std::string::npos
-                                                                     : comma - start);
+    std::string part =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     // tolerate spaces around the numbers ("0, 0, 0.1")
     const std::size_t a = part.find_first_not_of(' ');
     const std::size_t b = part.find_last_not_of(' ');
@@ -133,24 +132,30 @@ struct MagnetOptions {
   }
   bool AnyGiven() const {
     return magnet_opt->count() + radius_opt->count() + length_opt->count() +
-               remanence_opt->count() > 0;
+               remanence_opt->count() >
+           0;
   }
   mag::CylinderMagnet Resolve() const {
     const bool custom = radius_opt->count() + length_opt->count() + remanence_opt->count() > 0;
     if (magnet_opt->count() > 0) {
       if (custom) {
-        throw UsageError("--magnet: expected either --magnet or --radius/--length/--remanence, "
-                         "not both");
+        throw UsageError(
+            "--magnet: expected either --magnet or --radius/--length/--remanence, "
+            "not both");
       }
       if (magnet == "epm") return mag::kPaperEpm;
       if (magnet == "capsule") return mag::kPaperCapsule;
       throw UsageError("--magnet: expected epm or capsule, got " + Quoted(magnet));
     }
     if (!custom) return mag::kPaperEpm;
-    if (radius_opt->count() == 0) throw UsageError("--radius: missing; --length and --remanence "
-                                                   "need --radius too");
-    if (length_opt->count() == 0) throw UsageError("--length: missing; --radius and --remanence "
-                                                   "need --length too");
+    if (radius_opt->count() == 0)
+      throw UsageError(
+          "--radius: missing; --length and --remanence "
+          "need --radius too");
+    if (length_opt->count() == 0)
+      throw UsageError(
+          "--length: missing; --radius and --remanence "
+          "need --length too");
     if (remanence_opt->count() == 0) {
       throw UsageError("--remanence: missing; --radius and --length need --remanence too");
     }
@@ -230,8 +235,8 @@ void RunField(const FieldArgs& args) {
     const mag::FieldMapStatus status = map.Lookup(p_EoQ_E, &B_Q_E);
     if (status != mag::FieldMapStatus::kOk) {
       throw UsageError("--at: " + std::string(mag::FieldMapStatusName(status)) +
-                       "; expected rho <= " + Num(map.rho_max()) + " m and |z| <= " +
-                       Num(map.z_max()) + " m, away from the side wall");
+                       "; expected rho <= " + Num(map.rho_max()) +
+                       " m and |z| <= " + Num(map.z_max()) + " m, away from the side wall");
     }
   } else {
     if (args.map_opt->count() > 0) {
@@ -240,14 +245,16 @@ void RunField(const FieldArgs& args) {
     const mag::CylinderMagnet magnet = args.magnet.Resolve();
     if (args.model == "exact") {
       if (!mag::IsFieldDefined(magnet, p_EoQ_E)) {
-        throw UsageError("--at: on the magnet's edge ring (rho = R, |z| = L/2), where the field is "
-                         "undefined; expected a point off it");
+        throw UsageError(
+            "--at: on the magnet's edge ring (rho = R, |z| = L/2), where the field is "
+            "undefined; expected a point off it");
       }
       B_Q_E = mag::CalcCylinderField(magnet, p_EoQ_E);
     } else if (args.model == "dipole") {
       if (p_EoQ_E.isZero(0)) {
-        throw UsageError("--at: at the dipole itself (0,0,0), where its field is undefined; "
-                         "expected a non-zero point");
+        throw UsageError(
+            "--at: at the dipole itself (0,0,0), where its field is undefined; "
+            "expected a non-zero point");
       }
       const Eigen::Vector3d m_E(0, 0, mag::DipoleMomentMagnitude(magnet));
       B_Q_E = mag::CalcDipoleField(m_E, p_EoQ_E);
@@ -281,8 +288,8 @@ WrenchInput ParseWrenchInput(const WrenchArgs& args) {
   if (!mag::ParseWrenchModel(args.model.c_str(), &in.model)) {
     throw UsageError("--model: expected dipole, exact-point or exact, got " + Quoted(args.model));
   }
-  in.p = ParseTriple("--p", args.p,
-                     "p = p_c - p_a as X,Y,Z (three finite numbers, m, world frame)");
+  in.p =
+      ParseTriple("--p", args.p, "p = p_c - p_a as X,Y,Z (three finite numbers, m, world frame)");
   in.ma_hat = ParseDirection("--ma", args.ma);
   in.mc_hat = ParseDirection("--mc", args.mc);
   if (args.epm_opt->count() > 0) in.magnets.epm = ParseMagnetTriple("--epm", args.epm);
@@ -306,8 +313,9 @@ WrenchInput ParseWrenchInput(const WrenchArgs& args) {
     const double z = in.p.dot(in.ma_hat);
     const double rho = (in.p - z * in.ma_hat).norm();
     if (!mag::IsFieldDefined(in.magnets.epm, Eigen::Vector3d(rho, 0, z))) {
-      throw UsageError("--p: the capsule magnet centre lies on the EPM's edge ring (rho = R, "
-                       "|z| = L/2), where its field is undefined; expected a point off it");
+      throw UsageError(
+          "--p: the capsule magnet centre lies on the EPM's edge ring (rho = R, "
+          "|z| = L/2), where its field is undefined; expected a point off it");
     }
   }
   const char* reason = mag::ValidateWrenchInput(in.magnets, in.p, in.ma_hat, in.mc_hat);
@@ -323,8 +331,9 @@ void RunWrench(const WrenchArgs& args) {
 
 void RunJacobian(const WrenchArgs& args) {
   if (args.model == "exact") {
-    throw UsageError("--model: expected dipole or exact-point (the finite-finite exact model has "
-                     "no Jacobian), got \"exact\"");
+    throw UsageError(
+        "--model: expected dipole or exact-point (the finite-finite exact model has "
+        "no Jacobian), got \"exact\"");
   }
   const WrenchInput in = ParseWrenchInput(args);
   mag::Wrench w;
@@ -416,7 +425,8 @@ void AddWrenchOptions(CLI::App* cmd, const std::shared_ptr<WrenchArgs>& args) {
 const CommandRegistration kRegisterFieldCommands([](CLI::App& app) {
   {
     auto args = std::make_shared<FieldArgs>();
-    CLI::App* cmd = app.add_subcommand("field", "flux density B of a cylinder magnet, magnet frame");
+    CLI::App* cmd =
+        app.add_subcommand("field", "flux density B of a cylinder magnet, magnet frame");
     cmd->add_option("--model", args->model, "exact | dipole | map (default exact)");
     args->magnet.Add(cmd);
     args->map_opt = cmd->add_option("--map", args->map_file, "field-map file (--model map)");
@@ -429,8 +439,9 @@ const CommandRegistration kRegisterFieldCommands([](CLI::App& app) {
     CLI::App* cmd = app.add_subcommand("wrench", "force and torque of the EPM on the capsule");
     cmd->add_option("--model", args->model, "dipole | exact-point | exact (default exact)");
     AddWrenchOptions(cmd, args);
-    args->grid_opt = cmd->add_option("--exact-grid", args->exact_grid,
-                                     "AXIAL,AZIMUTHAL Gauss nodes of the exact model (default 3,8)");
+    args->grid_opt =
+        cmd->add_option("--exact-grid", args->exact_grid,
+                        "AXIAL,AZIMUTHAL Gauss nodes of the exact model (default 3,8)");
     cmd->callback([args] { RunWrench(*args); });
   }
   {

@@ -3,6 +3,8 @@
 // and every kind of bad input must give exit code 2, one line on stderr naming the argument, and
 // nothing on stdout or on disk.
 #include <fcntl.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,12 +13,9 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "magnetics/cylinder_field.h"
 #include "magnetics/dipole_field.h"
@@ -117,8 +116,8 @@ void ExpectUsageError(const std::vector<std::string>& args, const std::string& a
 
 TEST(FieldCli, ExactFieldMatchesLibraryBitForBit) {
   const Eigen::Vector3d p(0.0123, -0.0456, 0.0789);
-  const auto j = RunJson({"field", "--model", "exact", "--magnet", "epm", "--at",
-                          "0.0123,-0.0456,0.0789"});
+  const auto j =
+      RunJson({"field", "--model", "exact", "--magnet", "epm", "--at", "0.0123,-0.0456,0.0789"});
   ExpectBitEqual(Vec3(j.at("B")), mag::CalcCylinderField(mag::kPaperEpm, p));
   // the default model is exact and the default magnet the EPM
   ExpectBitEqual(Vec3(RunJson({"field", "--at", "0.0123,-0.0456,0.0789"}).at("B")),
@@ -147,8 +146,8 @@ TEST(FieldCli, DipoleFieldMatchesLibrary) {
 TEST(FieldCli, MapBuildWritesALoadableMapAndReportsItsError) {
   const std::string path = TempPath("epm.fmap");
   std::remove(path.c_str());
-  const auto s = RunJson({"map", "build", "--magnet", "epm", "--rho-max", "0.15", "--z-max",
-                          "0.15", "--step", "0.003", "--out", path});
+  const auto s = RunJson({"map", "build", "--magnet", "epm", "--rho-max", "0.15", "--z-max", "0.15",
+                          "--step", "0.003", "--out", path});
   ASSERT_FALSE(s.is_null());
   EXPECT_TRUE(FileExists(path));
   EXPECT_FALSE(FileExists(path + ".tmp"));
@@ -171,7 +170,8 @@ TEST(FieldCli, MapBuildWritesALoadableMapAndReportsItsError) {
   const Eigen::Vector3d p(-0.031, 0.064, -0.0871);
   Eigen::Vector3d B;
   ASSERT_EQ(map.Lookup(p, &B), mag::FieldMapStatus::kOk);
-  const auto j = RunJson({"field", "--model", "map", "--map", path, "--at", "-0.031,0.064,-0.0871"});
+  const auto j =
+      RunJson({"field", "--model", "map", "--map", path, "--at", "-0.031,0.064,-0.0871"});
   ExpectBitEqual(Vec3(j.at("B")), B);
   // and it is close to the exact field, within the error the summary reported
   const Eigen::Vector3d exact = mag::CalcCylinderField(mag::kPaperEpm, p);
@@ -197,8 +197,8 @@ TEST(FieldCli, WrenchMatchesLibraryForEveryModel) {
   pair.exact_axial_nodes = 4;
   pair.exact_azimuthal_nodes = 12;
   const auto j = RunJson({"wrench", "--model", "exact", "--p", "0.021,-0.013,-0.094", "--ma",
-                          "0.1,0.2,-2", "--mc", "1,0.3,0.05", "--epm", "0.03,0.05,1.3",
-                          "--capsule", "0.004,0.008,1.2", "--exact-grid", "4,12"});
+                          "0.1,0.2,-2", "--mc", "1,0.3,0.05", "--epm", "0.03,0.05,1.3", "--capsule",
+                          "0.004,0.008,1.2", "--exact-grid", "4,12"});
   const mag::Wrench w =
       mag::CalcWrench(mag::WrenchModel::kExact, pair, p, ma / ma.norm(), mc / mc.norm());
   ExpectBitEqual(Vec3(j.at("force")), w.force);
@@ -209,8 +209,8 @@ TEST(FieldCli, JacobianMatchesLibrary) {
   const Eigen::Vector3d p(0.03, 0.01, -0.11);
   const Eigen::Vector3d ma(0, 0, 1), mc(0.6, 0.8, 0);
   for (const char* model : {"dipole", "exact-point"}) {
-    const auto j = RunJson({"jacobian", "--model", model, "--p", "0.03,0.01,-0.11", "--ma",
-                            "0,0,1", "--mc", "0.6,0.8,0"});
+    const auto j = RunJson({"jacobian", "--model", model, "--p", "0.03,0.01,-0.11", "--ma", "0,0,1",
+                            "--mc", "0.6,0.8,0"});
     mag::WrenchModel m;
     ASSERT_TRUE(mag::ParseWrenchModel(model, &m));
     mag::Wrench w;
@@ -239,17 +239,16 @@ TEST(FieldCli, RejectsMalformedOrNonFinitePoints) {
 }
 
 TEST(FieldCli, RejectsBadMagnetsAndModels) {
-  ExpectUsageError({"field", "--radius", "-0.01", "--length", "0.02", "--remanence", "1.4", "--at",
-                    "0,0,0.1"},
-                   "--radius");
-  ExpectUsageError({"field", "--radius", "0.01", "--length", "0", "--remanence", "1.4", "--at",
-                    "0,0,0.1"},
-                   "--length");
+  ExpectUsageError(
+      {"field", "--radius", "-0.01", "--length", "0.02", "--remanence", "1.4", "--at", "0,0,0.1"},
+      "--radius");
+  ExpectUsageError(
+      {"field", "--radius", "0.01", "--length", "0", "--remanence", "1.4", "--at", "0,0,0.1"},
+      "--length");
   ExpectUsageError({"field", "--radius", "0.01", "--length", "0.02", "--at", "0,0,0.1"},
                    "--remanence");
   ExpectUsageError({"field", "--magnet", "moon", "--at", "0,0,0.1"}, "--magnet");
-  ExpectUsageError({"field", "--magnet", "epm", "--radius", "0.01", "--at", "0,0,0.1"},
-                   "--magnet");
+  ExpectUsageError({"field", "--magnet", "epm", "--radius", "0.01", "--at", "0,0,0.1"}, "--magnet");
   ExpectUsageError({"field", "--model", "quadrupole", "--at", "0,0,0.1"}, "--model");
   ExpectUsageError({"field", "--model", "dipole", "--at", "0,0,0"}, "--at");
 }
@@ -266,12 +265,11 @@ TEST(FieldCli, RejectsAPointOnTheEdgeRing) {
 TEST(FieldCli, RejectsBadMapFiles) {
   const std::string good = TempPath("small.fmap");
   const RunResult built = RunCapsim({"map", "build", "--magnet", "capsule", "--rho-max", "0.02",
-                               "--z-max", "0.02", "--step", "0.002", "--out", good});
+                                     "--z-max", "0.02", "--step", "0.002", "--out", good});
   ASSERT_EQ(built.exit_code, 0) << built.err;
   ExpectUsageError({"field", "--model", "map", "--at", "0,0,0.01"}, "--map");
-  ExpectUsageError({"field", "--model", "map", "--map", TempPath("missing.fmap"), "--at",
-                    "0,0,0.01"},
-                   "--map");
+  ExpectUsageError(
+      {"field", "--model", "map", "--map", TempPath("missing.fmap"), "--at", "0,0,0.01"}, "--map");
   const std::string bytes = ReadAll(good);
   const std::string truncated = TempPath("truncated.fmap");
   {
@@ -286,8 +284,9 @@ TEST(FieldCli, RejectsBadMapFiles) {
   // a good map, but the point is off its grid, or on the side wall where it does not interpolate
   ExpectUsageError({"field", "--model", "map", "--map", good, "--at", "0,0,0.05"}, "--at");
   ExpectUsageError({"field", "--model", "map", "--map", good, "--at", "0.00555625,0,0"}, "--at");
-  ExpectUsageError({"field", "--model", "map", "--map", good, "--magnet", "epm", "--at", "0,0,0.01"},
-                   "--magnet");
+  ExpectUsageError(
+      {"field", "--model", "map", "--map", good, "--magnet", "epm", "--at", "0,0,0.01"},
+      "--magnet");
 }
 
 TEST(FieldCli, RejectsBadWrenchInput) {

@@ -1,14 +1,14 @@
 // Field localization: dipole inversion round trips, both solvers against ground truth over the
 // paper's workspace, hemisphere resolution, and a status for every degenerate input.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "controller/dipole_inversion.h"
 #include "controller/field_localization.h"
@@ -74,7 +74,7 @@ std::vector<Eigen::Vector3d> WorkspaceGrid() {
 TEST(DipoleInversion, RecoversThePointOfAPointDipole) {
   const double m = 970.114189;  // A m^2, the paper's EPM
   const Eigen::Vector3d m_E(0, 0, m);
-  std::vector<Eigen::Vector2d> points = {{0, 0.1}, {0.1, 0}, {1e-9, 0.2}, {0.2, 1e-9},
+  std::vector<Eigen::Vector2d> points = {{0, 0.1},     {0.1, 0},    {1e-9, 0.2}, {0.2, 1e-9},
                                          {0.05, 0.05}, {0.3, 0.01}, {0.01, 0.3}, {2.0, 3.0}};
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(0.0, 0.4);
@@ -179,8 +179,8 @@ TEST(FieldLocalization, HandlesAReversedMagnet) {
   reversed.remanence = -kPaperEpm.remanence;
   const Eigen::Vector3d p(-0.03, 0.05, -0.11);
   const LocalizationResult r = LocalizeByDipoleInversion(
-      reversed, LocalizationConfig(), SampleAt(reversed, p, Eigen::Matrix3d::Identity(),
-                                               -Eigen::Vector3d::UnitZ()));
+      reversed, LocalizationConfig(),
+      SampleAt(reversed, p, Eigen::Matrix3d::Identity(), -Eigen::Vector3d::UnitZ()));
   ASSERT_EQ(r.status, LocalizationStatus::kOk) << r.message;
   EXPECT_LT((r.p_EoQ_E - p).norm(), 1e-8);
   magnetics::FieldMap map;
@@ -218,15 +218,16 @@ TEST(FieldLocalization, SaturatedSensorIsReported) {
   EXPECT_EQ(LocalizeByDipoleInversion(kPaperEpm, config, s).status, LocalizationStatus::kSaturated);
   EXPECT_EQ(LocalizeOnFieldMap(EpmMap(), config, s).status, LocalizationStatus::kSaturated);
   // 200 mm away the field (~25 mT) is within range
-  const FieldSample far = SampleAt(kPaperEpm, {0, 0, -0.2}, Eigen::Matrix3d::Identity(), {0, 0, -1});
+  const FieldSample far =
+      SampleAt(kPaperEpm, {0, 0, -0.2}, Eigen::Matrix3d::Identity(), {0, 0, -1});
   EXPECT_EQ(LocalizeByDipoleInversion(kPaperEpm, config, far).status, LocalizationStatus::kOk);
 }
 
 TEST(FieldLocalization, WeakFieldIsReported) {
   LocalizationConfig config;
   config.min_field = 1e-3;  // T; at 1 m the EPM gives ~0.2 mT
-  const FieldSample s = SampleAt(kPaperEpm, {0.3, 0.2, -0.9}, Eigen::Matrix3d::Identity(),
-                                 {0, 0, -1});
+  const FieldSample s =
+      SampleAt(kPaperEpm, {0.3, 0.2, -0.9}, Eigen::Matrix3d::Identity(), {0, 0, -1});
   EXPECT_EQ(LocalizeByDipoleInversion(kPaperEpm, config, s).status, LocalizationStatus::kWeakField);
   EXPECT_EQ(LocalizeOnFieldMap(EpmMap(), config, s).status, LocalizationStatus::kWeakField);
   FieldSample zero = s;
@@ -267,13 +268,13 @@ TEST(FieldLocalization, MidPlaneIsFlaggedAsSingular) {
   }
   // 2 mm below the plane: b_rho ~ 2.5 mT; with 0.1 mT noise the azimuth error is ~0.04 rad, 4 mm
   config.field_noise = 1e-4;
-  const FieldSample near = SampleAt(kPaperEpm, {0.06, 0.08, -0.002}, Eigen::Matrix3d::Identity(),
-                                    {0, 0, -1});
+  const FieldSample near =
+      SampleAt(kPaperEpm, {0.06, 0.08, -0.002}, Eigen::Matrix3d::Identity(), {0, 0, -1});
   EXPECT_EQ(LocalizeByDipoleInversion(kPaperEpm, config, near).status,
             LocalizationStatus::kSingularPlane);
   // 30 mm below it is fine
-  const FieldSample clear = SampleAt(kPaperEpm, {0.06, 0.08, -0.03}, Eigen::Matrix3d::Identity(),
-                                     {0, 0, -1});
+  const FieldSample clear =
+      SampleAt(kPaperEpm, {0.06, 0.08, -0.03}, Eigen::Matrix3d::Identity(), {0, 0, -1});
   EXPECT_EQ(LocalizeByDipoleInversion(kPaperEpm, config, clear).status, LocalizationStatus::kOk);
 }
 

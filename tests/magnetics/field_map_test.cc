@@ -1,10 +1,13 @@
-// Field map: interpolation against the exact model, symmetry, derivatives, file round trip and every
-// kind of bad file. The exact model itself is tested in cylinder_field_test.cc; here it is the
-// reference the map must reproduce.
+// Field map: interpolation against the exact model, symmetry, derivatives, file round trip and
+// every kind of bad file. The exact model itself is tested in cylinder_field_test.cc; here it is
+// the reference the map must reproduce.
 #include "magnetics/field_map.h"
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -14,10 +17,6 @@
 #include <random>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "magnetics/cylinder_field.h"
 #include "magnetics/field_map_error.h"
@@ -126,8 +125,9 @@ TEST(FieldMap, RejectsInvalidSpecNamingTheField) {
 }
 
 // Hermite weights at t = s = 0 are exactly (1, 0, 0, 0), so a lookup at a node returns the stored
-// node values bit for bit. Those are the exact model's, from its Hessian routine; its plain (rho, z)
-// routine takes another arithmetic path, so the two agree to rounding (1e-13 relative), not bits.
+// node values bit for bit. Those are the exact model's, from its Hessian routine; its plain (rho,
+// z) routine takes another arithmetic path, so the two agree to rounding (1e-13 relative), not
+// bits.
 TEST(FieldMap, ReproducesExactModelAtNodes) {
   const FieldMap& map = EpmMap();
   for (int j = 0; j < map.n_z() - 1; j += 7) {
@@ -248,8 +248,8 @@ TEST(FieldMap, LookupHasTheCylinderSymmetries) {
 TEST(FieldMap, LookupDerivativesMatchCentralDifference) {
   const FieldMap& map = EpmMap();
   const double hd = 1e-7;
-  const double points[][2] = {{0.0731, 0.0123}, {0.1101, 0.0907}, {0.0003, 0.1201},
-                              {0.0901, -0.0451}, {0.0201, 0.0702}};
+  const double points[][2] = {
+      {0.0731, 0.0123}, {0.1101, 0.0907}, {0.0003, 0.1201}, {0.0901, -0.0451}, {0.0201, 0.0702}};
   for (const auto& pt : points) {
     Eigen::Vector2d b;
     Eigen::Matrix2d db;
@@ -361,9 +361,8 @@ TEST(FieldMapFile, RoundTripIsBitExact) {
   EXPECT_EQ(loaded.n_rho(), map.n_rho());
   EXPECT_EQ(loaded.n_z(), map.n_z());
   ASSERT_EQ(loaded.data().size(), map.data().size());
-  EXPECT_EQ(std::memcmp(loaded.data().data(), map.data().data(),
-                        map.data().size() * sizeof(double)),
-            0);
+  EXPECT_EQ(
+      std::memcmp(loaded.data().data(), map.data().data(), map.data().size() * sizeof(double)), 0);
   // saving the loaded map reproduces the file byte for byte
   const std::string path2 = TempPath("roundtrip2.fmap");
   ASSERT_TRUE(SaveFieldMap(loaded, path2).ok());
@@ -395,7 +394,7 @@ class FieldMapBadFile : public ::testing::Test {
     const FieldMapIoResult r = LoadFieldMap(bad, &map);
     EXPECT_TRUE(map.empty());
     if (!r.ok()) {
-      EXPECT_THAT(r.message, HasSubstr(bad));  // names the file
+      EXPECT_THAT(r.message, HasSubstr(bad));              // names the file
       EXPECT_EQ(r.message.find('\n'), std::string::npos);  // one line
     }
     return r;
@@ -454,12 +453,12 @@ TEST_F(FieldMapBadFile, MalformedHeaderValuesAreBadHeaderNamingTheKey) {
   }
   // unknown, duplicate and missing keys
   const std::string first_line_end = "capsim-field-map 1\n";
-  EXPECT_EQ(Load(first_line_end + "colour blue\n" + header_.substr(first_line_end.size()) + data_)
-                .status,
-            FieldMapIoStatus::kBadHeader);
-  EXPECT_EQ(Load(first_line_end + "grid.n_z 7\n" + header_.substr(first_line_end.size()) + data_)
-                .status,
-            FieldMapIoStatus::kBadHeader);
+  EXPECT_EQ(
+      Load(first_line_end + "colour blue\n" + header_.substr(first_line_end.size()) + data_).status,
+      FieldMapIoStatus::kBadHeader);
+  EXPECT_EQ(
+      Load(first_line_end + "grid.n_z 7\n" + header_.substr(first_line_end.size()) + data_).status,
+      FieldMapIoStatus::kBadHeader);
   const FieldMapIoResult missing = Load(ReplaceLine(header_, "units", "# units removed") + data_);
   EXPECT_EQ(missing.status, FieldMapIoStatus::kBadHeader);
   EXPECT_THAT(missing.message, HasSubstr("missing key \"units\""));

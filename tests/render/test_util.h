@@ -1,24 +1,50 @@
 #pragma once
 // Helpers shared by the render tests: a fresh temporary folder and image statistics.
+#include <ftw.h>
 #include <stdlib.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <Eigen/Core>
+#include <cstdio>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "render/image.h"
 
 namespace capsim::render::testing {
 
-// A new empty folder under $TMPDIR (or /tmp), named after the test.
+// Folders made by MakeTempDir, removed with their contents when the test program exits.
+class TempDirRegistry {
+ public:
+  static TempDirRegistry& Get() {
+    static TempDirRegistry registry;
+    return registry;
+  }
+  void Add(const std::string& dir) { dirs_.push_back(dir); }
+  ~TempDirRegistry() {
+    for (const std::string& dir : dirs_) {
+      nftw(
+          dir.c_str(),
+          [](const char* path, const struct stat*, int, struct FTW*) { return std::remove(path); },
+          16, FTW_DEPTH | FTW_PHYS);
+    }
+  }
+
+ private:
+  std::vector<std::string> dirs_;
+};
+
+// A new empty folder under $TMPDIR (or /tmp), named after the test; removed at exit.
 inline std::string MakeTempDir(const std::string& tag) {
   const char* base = std::getenv("TMPDIR");
   std::string pattern =
       std::string(base != nullptr ? base : "/tmp") + "/capsim_render_" + tag + "_XXXXXX";
   char* made = mkdtemp(pattern.data());
-  return made != nullptr ? std::string(made) : std::string();
+  if (made == nullptr) return std::string();
+  TempDirRegistry::Get().Add(made);
+  return made;
 }
 
 inline bool FileExists(const std::string& path) {

@@ -233,6 +233,27 @@ controller::RevoluteJoint ToRevolute(const Context& ctx, const urdf::Joint& join
   return out;
 }
 
+// urdfdom rejects a revolute or prismatic joint whose <limit> is absent or lacks effort or velocity,
+// but names neither the joint nor the line: check those first, with both.
+void PrecheckJointLimits(const TiXmlDocument& doc, const Context& ctx) {
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  if (robot == nullptr) return;
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j != nullptr; j = j->NextSiblingElement("joint")) {
+    const char* name = j->Attribute("name");
+    const char* type = j->Attribute("type");
+    if (name == nullptr || type == nullptr) continue;  // urdfdom's own message covers these
+    if (std::string(type) != "revolute" && std::string(type) != "prismatic") continue;
+    const TiXmlElement* limit = j->FirstChildElement("limit");
+    if (limit == nullptr) ctx.Fail("joint", name, "<limit>: expected lower, upper, velocity and effort");
+    for (const char* attribute : {"velocity", "effort"}) {
+      if (limit->Attribute(attribute) == nullptr) {
+        ctx.Fail("joint", name, std::string("<limit>: expected a ") + attribute + " attribute (" +
+                                    (std::string(attribute) == "velocity" ? "rad/s" : "N m") + ")");
+      }
+    }
+  }
+}
+
 const char* TypeName(int type) {
   switch (type) {
     case urdf::Joint::REVOLUTE: return "revolute";
@@ -270,6 +291,7 @@ UrdfArm LoadUrdfArm(const std::string& path, const UrdfLoadOptions& options) {
   }
   const Lines lines(doc);
   const Context ctx(path, lines);
+  PrecheckJointLimits(doc, ctx);
 
   urdf::ModelInterfaceSharedPtr model;
   {

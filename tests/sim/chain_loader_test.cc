@@ -342,11 +342,15 @@ TEST_F(BadUrdf, RejectsUnphysicalInertiaZeroAxisAndMissingVelocity) {
   text.replace(text.find("<axis xyz=\"0 0 1\"/>"), 20, "<axis xyz=\"0 0 0\"/>");
   EXPECT_THAT(ErrorOf(Write("axis.urdf", text)),
               ContainsRegex("axis\\.urdf:[0-9]+: joint 'j1' <axis>: expected a nonzero rotation axis"));
-  // urdfdom rejects a <limit> without velocity itself; its reason is passed on
   ArmText t;
   t.limit_of_joint3 = R"(<limit lower="-1" upper="1" effort="10"/>)";
   EXPECT_THAT(ErrorOf(Write("novelocity.urdf", MakeUrdf(t))),
-              ContainsRegex("novelocity\\.urdf: not a valid URDF: .*velocity"));
+              ContainsRegex("novelocity\\.urdf:[0-9]+: joint 'j3' <limit>: expected a velocity attribute \\(rad/s\\)"));
+  // what urdfdom rejects by itself is passed on with its reason
+  std::string duplicated = MakeUrdf(ArmText());
+  duplicated.replace(duplicated.find("<link name=\"l3\">"), 16, "<link name=\"l2\">");
+  EXPECT_THAT(ErrorOf(Write("duplicate.urdf", duplicated)),
+              ContainsRegex("duplicate\\.urdf: not a valid URDF: .*l2.*not unique"));
 }
 
 TEST_F(BadUrdf, RejectsContinuousJointOnTheChain) {

@@ -138,6 +138,9 @@ void BM_RenderAndEncode(benchmark::State& state) {
   video.height = options.height;
   const std::string path = "/tmp/capsim_render_bench_" + std::to_string(getpid()) + ".mp4";
   VideoWriter writer(path, video);
+  // ffmpeg's start-up (probing the pipe, x264 init: ~0.1-1 s on a loaded machine) is paid once per
+  // video, not per frame: ten warm-up frames take it out of the timing
+  for (int w = 0; w < 10; ++w) writer.AddFrame(renderer.Render(frames[w], camera));
   std::size_t k = 0;
   for (auto _ : state) writer.AddFrame(renderer.Render(frames[k++ % frames.size()], camera));
   writer.Finish();

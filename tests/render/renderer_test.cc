@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include "render/bitmap_font.h"
+#include "render/png_writer.h"
 #include "render/render_error.h"
+#include "render/subprocess.h"
 #include "test_util.h"
 
 namespace capsim::render {
@@ -313,6 +315,38 @@ TEST(Renderer, ProjectCapsuleMeshLandsWhereProjected) {
   const auto expected = ProjectToPixel(camera, kWidth, kHeight, p_WGo);
   EXPECT_NEAR(centroid.x(), expected->x(), kCentroidTolPixels);
   EXPECT_NEAR(centroid.y(), expected->y(), kCentroidTolPixels);
+}
+
+}  // namespace
+}  // namespace capsim::render
+
+namespace capsim::render {
+namespace {
+
+// llvmpipe splits the image into tiles rasterized by LP_NUM_THREADS threads (default: one per
+// core). The same frame must give the same bytes with none (0) or several (3): the test program
+// re-runs this test in child processes with CAPSIM_RENDER_DUMP set, where it only writes the image.
+TEST(Renderer, SameBytesWithAnyRasterThreadCount) {
+  RenderFrame frame = KnownScene();
+  frame.text = "threads";
+  if (const char* dump = std::getenv("CAPSIM_RENDER_DUMP")) {
+    WritePng(Renderer(SmallOptions()).Render(frame, TestCamera()), dump);
+    return;
+  }
+  const Image here = Renderer(SmallOptions()).Render(frame, TestCamera());
+  const std::string dir = testing::MakeTempDir("threads");
+  char self[4096] = {};
+  ASSERT_GT(readlink("/proc/self/exe", self, sizeof self - 1), 0);  // this test program
+  for (const char* threads : {"0", "3"}) {
+    const std::string png = dir + "/threads_" + threads + ".png";
+    std::string err;
+    const int code =
+        RunProcess({"env", std::string("LP_NUM_THREADS=") + threads, "CAPSIM_RENDER_DUMP=" + png,
+                    self, "--gtest_filter=Renderer.SameBytesWithAnyRasterThreadCount"},
+                   nullptr, &err);
+    ASSERT_EQ(code, 0) << err;
+    EXPECT_TRUE(ReadPng(png).bytes() == here.bytes()) << "LP_NUM_THREADS=" << threads;
+  }
 }
 
 }  // namespace

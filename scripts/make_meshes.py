@@ -67,16 +67,18 @@ def epm_solids():
 
 # Arm links, metres, in each link's URDF frame (DH: d1 .350, a1 .085, a2 .380, a3 .100, d4 .425, d6 .085).
 # Links 2, 3 are rotated by their theta offsets at q = 0, so their segments run along their own +x.
+# The solids of one link do not overlap (boxes start where the housing cylinder ends), so that the
+# mass integrated in make_urdf.py is that of the drawn volume.
 LINK_SOLIDS = {
     # fixed pedestal under joint 1
     'base_link': [cyl_z(0.12, 0.0, 0.15)],
     # joint-1 column up to the shoulder, shoulder block out to joint 2 at (0.085, 0, 0.350)
-    'link1': [cyl_z(0.095, 0.15, 0.30), box((-0.06, -0.07, 0.28), (0.085, 0.07, 0.42))],
+    'link1': [cyl_z(0.095, 0.15, 0.28), box((-0.06, -0.07, 0.28), (0.085, 0.07, 0.42))],
     # joint-2 housing (axis z, across the arm) beside the shoulder block, upper arm 0.380 along +x to
     # joint 3, offset along z so that it passes beside the elbow block of link 3
-    'link2': [cyl_z(0.075, -0.16, -0.075), box((0.0, -0.06, -0.155), (0.38, 0.06, -0.08))],
+    'link2': [cyl_z(0.075, -0.16, -0.075), box((0.075, -0.06, -0.155), (0.38, 0.06, -0.08))],
     # joint-3 housing, elbow block 0.100 along +x to joint 4
-    'link3': [cyl_z(0.065, -0.065, 0.065), box((0.0, -0.06, -0.06), (0.10, 0.06, 0.06))],
+    'link3': [cyl_z(0.065, -0.065, 0.065), box((0.065, -0.06, -0.06), (0.10, 0.06, 0.06))],
     # forearm: 0.425 along its own axis (joint 4) to the wrist centre, ends short of the wrist housing
     'link4': [cyl_z(0.055, 0.06, 0.36)],
     # wrist housing about joint 5 at the wrist centre

@@ -5,7 +5,7 @@
      about its own z after the fixed origin Tz(d_{i-1}) Tx(a_{i-1}) Rx(alpha_{i-1}) Rz(offset_i); the
      DH theta offsets are in the zero pose. Limits in rad, velocity = maximum speed in rad/s.
      Masses and inertias are an ASSUMPTION (no public data): each link is the solid cylinders and
-     boxes drawn in its mesh, of one uniform effective density 2259.3 kg/m^3 chosen so that the
+     boxes drawn in its mesh, of one uniform effective density 2468.7 kg/m^3 chosen so that the
      arm (base to flange) weighs 58 kg (robot.md); inertias are those solids' about their COM.
      EPM: NdFeB cylinder R 0.0508 m, L 0.1016 m, 7500 kg/m^3, on an aluminium (2700 kg/m^3) adapter
      block. Frame epm = E: origin at the magnet centre, +z along the magnetization. The default
@@ -19,8 +19,8 @@
   <link name="base_link">
     <inertial>
       <origin xyz="0 0 0.075" rpy="0 0 0"/>
-      <mass value="15.331"/>
-      <inertia ixx="0.0839374" ixy="0" ixz="0" iyy="0.0839374" iyz="0" izz="0.110383"/>
+      <mass value="16.7523"/>
+      <inertia ixx="0.091719" ixy="0" ixz="0" iyy="0.091719" iyz="0" izz="0.120617"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -35,9 +35,9 @@
   <!-- link 1: moves with joint1 -->
   <link name="link1">
     <inertial>
-      <origin xyz="0.0050071 0 0.275071" rpy="0 0 0"/>
-      <mass value="16.0294"/>
-      <inertia ixx="0.120808" ixy="0" ixz="-0.00601384" iyy="0.122172" iyz="0" izz="0.065697"/>
+      <origin xyz="0.00544205 0 0.273774" rpy="0 0 0"/>
+      <mass value="16.1155"/>
+      <inertia ixx="0.128464" ixy="0" ixz="-0.0066851" iyy="0.129916" iyz="0" izz="0.0654324"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -52,9 +52,9 @@
   <!-- link 2: moves with joint2 -->
   <link name="link2">
     <inertial>
-      <origin xyz="0.132018 0 -0.1175" rpy="0 0 0"/>
-      <mass value="11.1203"/>
-      <inertia ixx="0.0197094" ixy="0" ixz="0" iyy="0.188538" iyz="0" izz="0.196917"/>
+      <origin xyz="0.147039 0 -0.1175" rpy="0 0 0"/>
+      <mass value="10.4848"/>
+      <inertia ixx="0.0187558" ixy="0" ixz="0" iyy="0.187202" iyz="0" izz="0.195139"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -69,9 +69,9 @@
   <!-- link 3: moves with joint3 -->
   <link name="link3">
     <inertial>
-      <origin xyz="0.0227451 0 0" rpy="0 0 0"/>
-      <mass value="7.15176"/>
-      <inertia ixx="0.017416" ixy="0" ixz="0" iyy="0.0206566" iyz="0" izz="0.019284"/>
+      <origin xyz="0.0186498 0 0" rpy="0 0 0"/>
+      <mass value="5.50406"/>
+      <inertia ixx="0.0134848" ixy="0" ixz="0" iyy="0.018673" iyz="0" izz="0.0171732"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -87,8 +87,8 @@
   <link name="link4">
     <inertial>
       <origin xyz="0 0 0.21" rpy="0 0 0"/>
-      <mass value="6.44116"/>
-      <inertia ixx="0.0531799" ixy="0" ixz="0" iyy="0.0531799" iyz="0" izz="0.00974226"/>
+      <mass value="7.0383"/>
+      <inertia ixx="0.05811" ixy="0" ixz="0" iyy="0.05811" iyz="0" izz="0.0106454"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -104,8 +104,8 @@
   <link name="link5">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="1.63531"/>
-      <inertia ixx="0.0023047" ixy="0" ixz="0" iyy="0.0023047" iyz="0" izz="0.00188388"/>
+      <mass value="1.78692"/>
+      <inertia ixx="0.00251836" ixy="0" ixz="0" iyy="0.00251836" iyz="0" izz="0.00205853"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -121,8 +121,8 @@
   <link name="link6">
     <inertial>
       <origin xyz="0 0 0.0635" rpy="0 0 0"/>
-      <mass value="0.234756"/>
-      <inertia ixx="8.61556e-05" ixy="0" ixz="0" iyy="8.61556e-05" iyz="0" izz="0.000143788"/>
+      <mass value="0.25652"/>
+      <inertia ixx="9.41428e-05" ixy="0" ixz="0" iyy="9.41428e-05" iyz="0" izz="0.000157119"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -186,8 +186,8 @@
   <link name="flange">
     <inertial>
       <origin xyz="0 0 -0.004" rpy="0 0 0"/>
-      <mass value="0.0563415"/>
-      <inertia ixx="1.42767e-05" ixy="0" ixz="0" iyy="1.42767e-05" iyz="0" izz="2.79524e-05"/>
+      <mass value="0.0615648"/>
+      <inertia ixx="1.56003e-05" ixy="0" ixz="0" iyy="1.56003e-05" iyz="0" izz="3.05438e-05"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>

@@ -8,7 +8,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -139,6 +141,75 @@ TEST(ChainLoader, Rv6sdlLinksCarryMassesAndResolvedMeshes) {
   EXPECT_EQ(arm.links[7].mount, UrdfLink::Mount::kFlange);
   EXPECT_EQ(arm.links[0].body, -1);
   EXPECT_EQ(arm.links[6].body, 5);
+}
+
+// Mass properties of a closed triangle mesh of unit density, in its own frame (divergence theorem over
+// origin-apex tetrahedra; Tonon 2004): V, first moment, and the second moment C = int r r^T dV.
+struct MeshMass {
+  double volume = 0;                                  // m^3
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero(); // m
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  // about the centroid, per unit density, m^5
+};
+
+MeshMass MassOfObj(const std::string& path, const Eigen::Vector3d& scale) {
+  std::ifstream in(path);
+  std::vector<Eigen::Vector3d> v;
+  std::string tag;
+  double volume = 0;
+  Eigen::Vector3d first = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream ls(line);
+    ls >> tag;
+    if (tag == "v") {
+      Eigen::Vector3d p;
+      ls >> p.x() >> p.y() >> p.z();
+      v.push_back(p.cwiseProduct(scale));
+    } else if (tag == "f") {
+      int idx[3];
+      for (int& k : idx) {
+        std::string word;
+        ls >> word;
+        k = std::stoi(word.substr(0, word.find('/'))) - 1;
+      }
+      const Eigen::Vector3d &a = v.at(idx[0]), &b = v.at(idx[1]), &c = v.at(idx[2]);
+      const double vt = a.dot(b.cross(c)) / 6;  // signed: outward faces give a positive total
+      volume += vt;
+      first += vt * (a + b + c) / 4;
+      const Eigen::Vector3d sum = a + b + c;
+      C += vt / 20 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + sum * sum.transpose());
+    }
+  }
+  MeshMass m;
+  m.volume = volume;
+  m.centroid = first / volume;
+  const Eigen::Matrix3d Cc = C - volume * m.centroid * m.centroid.transpose();
+  m.inertia = Cc.trace() * Eigen::Matrix3d::Identity() - Cc;
+  return m;
+}
+
+// The URDF's masses and inertias are those of the drawn solids (scripts/make_urdf.py integrates the
+// exact cylinders and boxes; here the meshes, independently): one effective density over the arm, the
+// COM and inertia of each link's mesh. The meshes' 48-gons hold 0.29% less area than the circles, so
+// densities agree to 0.3% and inertias to ~0.6% (r^4 terms): 1% and 1.5% tolerances; COMs to 1 mm.
+TEST(ChainLoader, Rv6sdlInertialsAreThoseOfTheDrawnMeshes) {
+  const UrdfArm arm = LoadUrdfArm(kArmUrdf);
+  std::vector<double> density;
+  for (const UrdfLink& link : arm.links) {
+    if (link.name == "epm") continue;  // two materials; its mass is checked above
+    const UrdfGeometry& g = link.visuals.at(0);
+    const MeshMass m = MassOfObj(g.mesh, g.scale);
+    ASSERT_GT(m.volume, 0) << link.name << ": mesh not closed or faces inward";
+    density.push_back(link.mass / m.volume);
+    const Eigen::Vector3d p_LCcm = link.X_LCcm.translation();
+    EXPECT_LT((g.X_LG * m.centroid - p_LCcm).norm(), 1e-3) << link.name;
+    const Eigen::Matrix3d R = link.X_LCcm.linear().transpose() * g.X_LG.linear();
+    const Eigen::Matrix3d I_mesh = link.mass / m.volume * R * m.inertia * R.transpose();
+    EXPECT_LT((I_mesh - link.I_Ccm).cwiseAbs().maxCoeff(), 0.015 * link.I_Ccm.cwiseAbs().maxCoeff())
+        << link.name << "\nmesh:\n" << I_mesh << "\nURDF:\n" << link.I_Ccm;
+  }
+  const double mean = std::accumulate(density.begin(), density.end(), 0.0) / density.size();
+  for (double d : density) EXPECT_NEAR(d / mean, 1.0, 0.01);
 }
 
 // CalcUrdfLinkPoses against the chain's own FK, with a moved base and a replaced EPM mount (a scene's):

@@ -129,7 +129,7 @@ std::string Summarize(const sim::Scene& scene) {
   o << "           capsule magnet " << Vec(p_WCm) << " m, heading " << Vec(mc_hat, "%.3f") << "\n";
   o << "           EPM-capsule distance " << Fmt("%.4f", p.norm()) << " m (horizontal offset "
     << Fmt("%.4f", std::hypot(p.x(), p.y())) << " m, vertical " << Fmt("%.4f", -p.z()) << " m)\n";
-  o << "           magnetic force " << Vec(w.force) << " N, |f| " << Fmt("%.4g", w.force.norm())
+  o << "           magnetic force " << Vec(w.force) << " N, |f| " << Fmt("%.5g", w.force.norm())
     << " N (" << Fmt("%.3g", weight > 0 ? w.force.norm() / weight : 0) << " x the capsule's weight)\n";
   o << "           magnetic torque " << Vec(w.torque) << " N m, |tau| " << Fmt("%.4g", w.torque.norm())
     << " N m\n";

@@ -1,6 +1,7 @@
-// The field calculator: `capsim field | wrench | jacobian | map build` (issue 2). Thin front end
-// over magnetics/: parse and validate every argument here (one-line UsageError naming it, exit 2,
-// nothing on stdout), call the library, print JSON with every double at 17 significant digits
+// The field calculator: `capsim field | wrench | jacobian | map build | map error` (issue 2). Thin
+// front end over magnetics/: parse and validate every argument here (one-line UsageError naming it,
+// exit 2, nothing on stdout), call the library, print JSON with every double at 17 significant
+// digits
 // (%.17g round-trips binary64 exactly, so a reader recovers the library's values bit for bit).
 #include <Eigen/Core>
 #include <charconv>
@@ -410,6 +411,47 @@ void RunMapBuild(const MapBuildArgs& args) {
   Print(s);
 }
 
+// ---- capsim map error ------------------------------------------------------------------------
+
+// The interpolation error as a function of step: builds a map per step in memory and measures it.
+struct MapErrorArgs {
+  MagnetOptions magnet;
+  std::string rho_max, z_max, steps;
+  std::string samples = "3";
+  std::string clearance = "0";
+};
+
+void RunMapError(const MapErrorArgs& args) {
+  const mag::CylinderMagnet magnet = args.magnet.Resolve();
+  mag::FieldMapGridSpec grid;
+  grid.rho_max = ParsePositive("--rho-max", args.rho_max, "m");
+  grid.z_max = ParsePositive("--z-max", args.z_max, "m");
+  std::vector<double> steps;
+  for (const std::string& part : SplitCommas(args.steps)) {
+    steps.push_back(ParsePositive("--steps", part, "m, comma-separated"));
+  }
+  for (double step : steps) {
+    grid.step = step;
+    const std::string spec_error = mag::ValidateFieldMapSpec(magnet, grid);
+    if (!spec_error.empty()) throw UsageError("--steps: " + spec_error);
+  }
+  const int samples = ParseCount("--samples", args.samples, 1, 64);
+  const double clearance = ParseNonNegative("--clearance", args.clearance, "m");
+  const std::vector<mag::FieldMapErrorReport> reports =
+      mag::MeasureFieldMapErrorVsStep(magnet, grid, steps, {samples, clearance});
+  if (reports.size() != steps.size()) throw RunFailure("map error: out of memory");
+  std::string s = "{\"magnet\": {\"radius\": " + Num(magnet.radius) +
+                  ", \"length\": " + Num(magnet.length) +
+                  ", \"remanence\": " + Num(magnet.remanence) +
+                  "}, \"rho_max\": " + Num(grid.rho_max) + ", \"z_max\": " + Num(grid.z_max) +
+                  ", \"samples_per_cell_axis\": " + std::to_string(samples) + ", \"by_step\": [";
+  for (std::size_t k = 0; k < reports.size(); ++k) {
+    s += (k ? ", " : "") + std::string("{\"step\": ") + Num(reports[k].step) +
+         ", \"error\": " + ErrorJson(reports[k]) + "}";
+  }
+  Print(s + "]}");
+}
+
 // ---- registration ----------------------------------------------------------------------------
 
 void AddWrenchOptions(CLI::App* cmd, const std::shared_ptr<WrenchArgs>& args) {
@@ -469,6 +511,20 @@ const CommandRegistration kRegisterFieldCommands([](CLI::App& app) {
                                           "distance from the side wall for the second error "
                                           "figure, m (default 2 steps)");
     cmd->callback([args] { RunMapBuild(*args); });
+
+    auto err = std::make_shared<MapErrorArgs>();
+    CLI::App* ecmd = map->add_subcommand("error",
+                                         "interpolation error against the exact model, "
+                                         "as a function of step");
+    err->magnet.Add(ecmd);
+    ecmd->add_option("--rho-max", err->rho_max, "grid extent along rho, m")->required();
+    ecmd->add_option("--z-max", err->z_max, "grid extent along z, m")->required();
+    ecmd->add_option("--steps", err->steps, "grid steps to compare, m, comma-separated")
+        ->required();
+    ecmd->add_option("--samples", err->samples, "samples per cell axis (default 3)");
+    ecmd->add_option("--clearance", err->clearance,
+                     "skip samples closer than this to the side wall, m (default 0)");
+    ecmd->callback([err] { RunMapError(*err); });
   }
 });
 

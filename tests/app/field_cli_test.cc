@@ -20,6 +20,7 @@
 #include "magnetics/cylinder_field.h"
 #include "magnetics/dipole_field.h"
 #include "magnetics/field_map.h"
+#include "magnetics/field_map_error.h"
 #include "magnetics/field_map_io.h"
 #include "magnetics/wrench.h"
 
@@ -176,6 +177,25 @@ TEST(FieldCli, MapBuildWritesALoadableMapAndReportsItsError) {
   // and it is close to the exact field, within the error the summary reported
   const Eigen::Vector3d exact = mag::CalcCylinderField(mag::kPaperEpm, p);
   EXPECT_LE((B - exact).norm() / exact.norm(), max_all);
+}
+
+TEST(FieldCli, MapErrorTableMatchesLibraryAndFallsWithStep) {
+  const auto j = RunJson({"map", "error", "--magnet", "capsule", "--rho-max", "0.03", "--z-max",
+                          "0.03", "--steps", "0.002,0.001", "--clearance", "0.003"});
+  ASSERT_FALSE(j.is_null());
+  const std::vector<mag::FieldMapErrorReport> want = mag::MeasureFieldMapErrorVsStep(
+      mag::kPaperCapsule, {0.03, 0.03, 0}, {0.002, 0.001}, {3, 0.003});
+  const auto& rows = j.at("by_step");
+  ASSERT_EQ(rows.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(rows.at(k).at("step").get<double>(), want[k].step);
+    EXPECT_EQ(rows.at(k).at("error").at("max_relative").get<double>(), want[k].max_relative_error);
+    EXPECT_EQ(rows.at(k).at("error").at("rms_relative").get<double>(), want[k].rms_relative_error);
+  }
+  EXPECT_LT(want[1].max_relative_error, want[0].max_relative_error / 8);  // h^4: ~16x
+  ExpectUsageError({"map", "error", "--magnet", "epm", "--rho-max", "0.1", "--z-max", "0.1",
+                    "--steps", "0.01,-0.002"},
+                   "--steps");
 }
 
 TEST(FieldCli, WrenchMatchesLibraryForEveryModel) {

@@ -1,10 +1,10 @@
-// Wrench models and their Jacobians. Aims (issue 2): dipole wrench <= 30 ns, exact-point wrench with
-// J_F <= 1 us, exact at the default grid <= 20 us. Each iteration cycles through 64 fixed poses at
-// 60-300 mm so that no branch or cache state is specific to one point.
+// Wrench models and their Jacobians. Aims (issue 2): dipole wrench <= 30 ns, exact-point wrench
+// with J_F <= 1 us, exact at the default grid <= 20 us. Each iteration cycles through 64 fixed
+// poses at 60-300 mm so that no branch or cache state is specific to one point.
+#include <benchmark/benchmark.h>
+
 #include <random>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "magnetics/wrench.h"
 

@@ -12,9 +12,8 @@
 // which is eq. (33) with the missing 1/r^3 on its second term restored (reference/magnetics.md).
 #include "magnetics/dipole_wrench.h"
 
-#include <cmath>
-
 #include <Eigen/Geometry>
+#include <cmath>
 
 #include "magnetics/wrench_math.h"
 
@@ -30,8 +29,8 @@ struct DipoleTerms {
   Eigen::Vector3d Da;  // D a
 };
 
-DipoleTerms MakeTerms(const MagnetPair& magnets, const Eigen::Vector3d& p,
-                      const Eigen::Vector3d& a, const Eigen::Vector3d& c) {
+DipoleTerms MakeTerms(const MagnetPair& magnets, const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                      const Eigen::Vector3d& c) {
   DipoleTerms t;
   t.k = kMu0 / (4 * kPi) * DipoleMomentMagnitude(magnets.epm) *
         DipoleMomentMagnitude(magnets.capsule);
@@ -84,10 +83,9 @@ void CalcDipoleWrenchAndJacobian(const MagnetPair& magnets, const Eigen::Vector3
   const Eigen::Matrix3d Sc = Skew(c);
 
   // eq. (30)
-  J_F->block<3, 3>(0, 0) =
-      k3r5 * (a * c.transpose() * Z + c * a.transpose() * Z + t.ca * Z -
-              5 * t.sa * t.ph * c.transpose() * G - 5 * t.sc * t.ph * a.transpose() * G -
-              5 * t.sc * t.sa * Z);
+  J_F->block<3, 3>(0, 0) = k3r5 * (a * c.transpose() * Z + c * a.transpose() * Z + t.ca * Z -
+                                   5 * t.sa * t.ph * c.transpose() * G -
+                                   5 * t.sc * t.ph * a.transpose() * G - 5 * t.sc * t.sa * Z);
   // eqs. (31), (32)
   J_F->block<3, 3>(0, 3) = k3r4 * (t.sc * I + c * t.ph.transpose() + t.ph * c.transpose() * Z);
   J_F->block<3, 3>(0, 6) = k3r4 * (a * t.ph.transpose() + t.sa * I + t.ph * a.transpose() * Z);

@@ -21,10 +21,9 @@
 // none of which divides by rho. T_ma = S(m) dB/da.
 #include "magnetics/exact_point_wrench.h"
 
+#include <Eigen/Geometry>
 #include <array>
 #include <cmath>
-
-#include <Eigen/Geometry>
 
 #include "magnetics/cylinder_field.h"
 #include "magnetics/wrench_epm_field.h"
@@ -62,8 +61,8 @@ bool CalcExactPointWrenchAndJacobian(const MagnetPair& magnets, const Eigen::Vec
   const Eigen::Vector3d B = R * B_L;
   const Eigen::Matrix3d gradB = R * g_L * R.transpose();
   const Eigen::Vector3d m_L = R.transpose() * m;
-  const Eigen::Matrix3d Hm = R * (m_L.x() * h_L[0] + m_L.y() * h_L[1] + m_L.z() * h_L[2]) *
-                             R.transpose();
+  const Eigen::Matrix3d Hm =
+      R * (m_L.x() * h_L[0] + m_L.y() * h_L[1] + m_L.z() * h_L[2]) * R.transpose();
   const Eigen::Vector3d f = gradB.transpose() * m;
   if (wrench != nullptr) *wrench = Wrench{f, m.cross(B)};
   if (J_F == nullptr) return true;
@@ -81,7 +80,8 @@ bool CalcExactPointWrenchAndJacobian(const MagnetPair& magnets, const Eigen::Vec
   const Eigen::Matrix3d dB_da = (gradB * Sp - Skew(B)) * Su + H * u.transpose();
   const Eigen::Vector3d K = u.dot(f) * u + z * (Hm * u) +
                             u.dot(m) * (gradB.transpose() * u - 2 * beta * u - 2 * z * grad_beta);
-  const Eigen::Matrix3d df_da = (gradB.transpose() * Sm - Skew(f) + Hm * Sp) * Su + K * u.transpose();
+  const Eigen::Matrix3d df_da =
+      (gradB.transpose() * Sm - Skew(f) + Hm * Sp) * Su + K * u.transpose();
 
   J_F->block<3, 3>(0, 0) = Hm;
   J_F->block<3, 3>(0, 3) = df_da;

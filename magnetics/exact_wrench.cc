@@ -1,21 +1,20 @@
 // Finite-finite wrench by side-wall current-sheet quadrature (derivation in exact_wrench.h).
-// Capsule magnet frame: axis c (unit), e1, e2 = c x e1 normal to it; a side-wall point at azimuth phi
-// and height zeta is r = R n + zeta c with n = cos(phi) e1 + sin(phi) e2 and K = M c x n = M t,
+// Capsule magnet frame: axis c (unit), e1, e2 = c x e1 normal to it; a side-wall point at azimuth
+// phi and height zeta is r = R n + zeta c with n = cos(phi) e1 + sin(phi) e2 and K = M c x n = M t,
 // t = -sin(phi) e1 + cos(phi) e2; dA = R dphi dzeta.
 #include "magnetics/exact_wrench.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Geometry>
 
 #include "magnetics/wrench_epm_field.h"
 
 namespace capsim::magnetics {
 namespace {
 
-// Unit e1 normal to c, taken from the configuration itself (the part of p, else of a, normal to c) so
-// that the grid turns with a rotated configuration: the result is then rotation-covariant to
+// Unit e1 normal to c, taken from the configuration itself (the part of p, else of a, normal to c)
+// so that the grid turns with a rotated configuration: the result is then rotation-covariant to
 // rounding, not merely to quadrature error. If both are parallel to c the configuration is
 // axisymmetric about c and any e1 gives the same integral.
 Eigen::Vector3d GridReference(const Eigen::Vector3d& p, const Eigen::Vector3d& a,

@@ -1,13 +1,16 @@
-// One interface over the three wrench models (magnetics/wrench.h), input validation and model names.
+// One interface over the three wrench models (magnetics/wrench.h), input validation and model
+// names.
 //
 // Validation decisions:
 // - p, ma_hat, mc_hat must be finite and nonzero; ma_hat and mc_hat must be unit to 1e-6 (the
 //   models are defined on directions; the CLI normalizes before calling).
-// - Overlap: the capsule magnet is rejected unless its bounding sphere (radius sqrt(R_c^2 + L_c^2/4))
+// - Overlap: the capsule magnet is rejected unless its bounding sphere (radius sqrt(R_c^2 +
+// L_c^2/4))
 //   clears the EPM cylinder, i.e. the signed distance from p to the EPM exceeds that radius. This
 //   guarantees no overlap for every capsule orientation (and keeps every quadrature node of kExact
 //   outside the EPM and off its edge rings). It rejects no physical pose: the capsule shell (20 mm
-//   diameter) keeps the magnet centre >= 10 mm from anything outside it, more than the 7.9 mm sphere.
+//   diameter) keeps the magnet centre >= 10 mm from anything outside it, more than the 7.9 mm
+//   sphere.
 // - Exact-model grid sizes must be in [1, kMaxExactAxialNodes] x [3, kMaxExactAzimuthalNodes].
 #include "magnetics/wrench.h"
 

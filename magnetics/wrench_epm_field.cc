@@ -17,7 +17,8 @@ EpmLocalPoint MakeEpmLocalPoint(const Eigen::Vector3d& p, const Eigen::Vector3d&
   } else {
     // on the axis B_rho = 0, so any direction normal to a gives the same field and gradient
     const Eigen::Vector3d u = a.normalized();
-    const Eigen::Vector3d t = std::abs(u.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d t =
+        std::abs(u.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
     l.e = (t - t.dot(u) * u).normalized();
   }
   return l;

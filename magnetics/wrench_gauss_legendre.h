@@ -1,7 +1,8 @@
 #pragma once
 // Gauss-Legendre nodes and weights on [-1, 1], computed without allocation: Newton iteration on
 // P_n from the Chebyshev-like initial guess cos(pi (i + 3/4) / (n + 1/2)), P_n and P_n' by the
-// three-term recurrence; w_i = 2 / ((1 - x_i^2) P_n'(x_i)^2). Exact for polynomials of degree 2n - 1.
+// three-term recurrence; w_i = 2 / ((1 - x_i^2) P_n'(x_i)^2). Exact for polynomials of degree 2n
+// - 1.
 #include <array>
 
 namespace capsim::magnetics {

@@ -1,7 +1,8 @@
-// J_F of the dipole-dipole model, eqs. (29)-(35) with the corrected T_p, against central differences.
-#include <cstdio>
-
+// J_F of the dipole-dipole model, eqs. (29)-(35) with the corrected T_p, against central
+// differences.
 #include <gtest/gtest.h>
+
+#include <cstdio>
 
 #include "magnetics/dipole_wrench.h"
 #include "magnetics/wrench.h"
@@ -51,8 +52,8 @@ TEST(DipoleJacobian, PrintedTpWouldFailTheSameCheck) {
   int failures = 0;
   const auto configs = RandomConfigs(kPaper, 200, 0.06, 0.3, 22);
   for (const Config& c : configs) {
-    WrenchJacobian J_cd = wrench_test::CentralDifferenceJacobian(WrenchModel::kDipole, kPaper, c,
-                                                                 kHp, kHm);
+    WrenchJacobian J_cd =
+        wrench_test::CentralDifferenceJacobian(WrenchModel::kDipole, kPaper, c, kHp, kHm);
     WrenchJacobian J_printed = J_cd;
     J_printed.block<3, 3>(3, 0) = PrintedTp(kPaper, c);
     if (wrench_test::BlockRelativeError(J_printed, J_cd, 3, 0) > 0.1) ++failures;
@@ -63,7 +64,8 @@ TEST(DipoleJacobian, PrintedTpWouldFailTheSameCheck) {
 
 // Applied to physical rates (p_dot = v, m^_dot = omega x m^) J_F gives the time derivative of the
 // wrench. Central difference in t with dt = 1e-5 s at |v| ~ 0.05 m/s, |omega| ~ 2 rad/s:
-// truncation (2e-5)^2 / 6 ~ 1e-10 relative, roundoff eps / (dt * rate) ~ 1e-11. 1e-8 is a 100x margin.
+// truncation (2e-5)^2 / 6 ~ 1e-10 relative, roundoff eps / (dt * rate) ~ 1e-11. 1e-8 is a 100x
+// margin.
 TEST(DipoleJacobian, AppliedToPhysicalRatesGivesWrenchRate) {
   std::mt19937_64 rng(23);
   for (const Config& c : RandomConfigs(kPaper, 200, 0.06, 0.3, 24)) {
@@ -76,8 +78,8 @@ TEST(DipoleJacobian, AppliedToPhysicalRatesGivesWrenchRate) {
     Eigen::Matrix<double, 9, 1> rates;
     rates << v, wa.cross(c.ma), wc.cross(c.mc);
     const wrench_test::Vector6d predicted = J * rates;
-    const wrench_test::Vector6d measured =
-        wrench_test::WrenchRateByCentralDifference(WrenchModel::kDipole, kPaper, c, v, wa, wc, 1e-5);
+    const wrench_test::Vector6d measured = wrench_test::WrenchRateByCentralDifference(
+        WrenchModel::kDipole, kPaper, c, v, wa, wc, 1e-5);
     EXPECT_LT(wrench_test::RelativeError(predicted.head<3>(), measured.head<3>()), 1e-8);
     EXPECT_LT(wrench_test::RelativeError(predicted.tail<3>(), measured.tail<3>()), 1e-8);
   }

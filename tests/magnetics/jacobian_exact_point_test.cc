@@ -1,8 +1,8 @@
 // J_F of the exact-point model (point capsule dipole in the exact EPM field) against central
 // differences of CalcWrench, including the ma columns through the explicit formula B_W(p, a).
-#include <cstdio>
-
 #include <gtest/gtest.h>
+
+#include <cstdio>
 
 #include "magnetics/exact_point_wrench.h"
 #include "magnetics/wrench.h"
@@ -49,8 +49,8 @@ TEST(ExactPointJacobian, EveryBlockMatchesCentralDifferences) {
   }
 }
 
-// Physical rates (p_dot = v, m^_dot = omega x m^): J_F gives the time derivative of the wrench. CD in
-// t with dt = 1e-5 s, |v| = 0.05 m/s, |omega| = 2 rad/s: motion per step <= 0.5 um and 2e-5 rad,
+// Physical rates (p_dot = v, m^_dot = omega x m^): J_F gives the time derivative of the wrench. CD
+// in t with dt = 1e-5 s, |v| = 0.05 m/s, |omega| = 2 rad/s: motion per step <= 0.5 um and 2e-5 rad,
 // truncation <~ 1e-9, roundoff <~ 1e-9 relative; 1e-7 leaves a 100x margin.
 TEST(ExactPointJacobian, AppliedToPhysicalRatesGivesWrenchRate) {
   std::mt19937_64 rng(32);
@@ -102,7 +102,8 @@ TEST(ExactPointJacobian, TendsToDipoleJacobianFarAway) {
   for (const Config& c : RandomConfigs(kPaper, 20, 2.0, 2.0, 34)) {
     WrenchJacobian J_ep, J_d;
     Wrench w;
-    ASSERT_TRUE(CalcWrenchAndJacobian(WrenchModel::kExactPoint, kPaper, c.p, c.ma, c.mc, &w, &J_ep));
+    ASSERT_TRUE(
+        CalcWrenchAndJacobian(WrenchModel::kExactPoint, kPaper, c.p, c.ma, c.mc, &w, &J_ep));
     ASSERT_TRUE(CalcWrenchAndJacobian(WrenchModel::kDipole, kPaper, c.p, c.ma, c.mc, &w, &J_d));
     Eigen::Matrix<double, 9, 9> tangent = Eigen::Matrix<double, 9, 9>::Identity();
     tangent.block<3, 3>(3, 3) -= c.ma * c.ma.transpose();

@@ -1,9 +1,10 @@
-// Dipole-dipole wrench, eqs. (13)-(14): against an independent computation and the reference tables.
+// Dipole-dipole wrench, eqs. (13)-(14): against an independent computation and the reference
+// tables.
 #include <gtest/gtest.h>
 
 #include "magnetics/dipole_wrench.h"
-#include "magnetics/wrench_reaction.h"
 #include "magnetics/wrench.h"
+#include "magnetics/wrench_reaction.h"
 #include "tests/magnetics/wrench_test_util.h"
 
 namespace capsim::magnetics {
@@ -17,8 +18,9 @@ using wrench_test::RelativeError;
 const MagnetPair kPaper{};
 
 // f = grad(m_c . B_a) by central differences of the test's own dipole field, h = 1e-6 m at
-// |p| >= 60 mm: truncation (h/r)^2 ~ 3e-10 relative, roundoff eps |m.B| / (h |f|) ~ eps r / h ~ 1e-11.
-// 1e-8 relative leaves a 30x margin. tau = m_c x B_a needs no differencing: 1e-13 covers rounding.
+// |p| >= 60 mm: truncation (h/r)^2 ~ 3e-10 relative, roundoff eps |m.B| / (h |f|) ~ eps r / h ~
+// 1e-11. 1e-8 relative leaves a 30x margin. tau = m_c x B_a needs no differencing: 1e-13 covers
+// rounding.
 constexpr double kForceCdTolerance = 1e-8;
 constexpr double kTorqueTolerance = 1e-13;
 
@@ -32,8 +34,9 @@ TEST(DipoleWrench, MatchesGradientOfEnergyAndCrossProductOfIndependentField) {
     for (int k = 0; k < 3; ++k) {
       Eigen::Vector3d dp = Eigen::Vector3d::Zero();
       dp(k) = h;
-      f_cd(k) = (m_c.dot(PointDipoleField(m_a, c.p + dp)) - m_c.dot(PointDipoleField(m_a, c.p - dp))) /
-                (2 * h);
+      f_cd(k) =
+          (m_c.dot(PointDipoleField(m_a, c.p + dp)) - m_c.dot(PointDipoleField(m_a, c.p - dp))) /
+          (2 * h);
     }
     const Eigen::Vector3d tau = m_c.cross(PointDipoleField(m_a, c.p));
     const Wrench w = CalcWrench(WrenchModel::kDipole, kPaper, c.p, c.ma, c.mc);

@@ -54,8 +54,9 @@ TEST(ExactPointWrench, ForceIsGradientOfEnergyByCentralDifferences) {
       const Eigen::Vector3d dp = h * Eigen::Vector3d::Unit(k);
       f_cd(k) = (energy(c.p + dp) - energy(c.p - dp)) / (2 * h);
     }
-    EXPECT_LT(RelativeError(CalcWrench(WrenchModel::kExactPoint, kPaper, c.p, c.ma, c.mc).force, f_cd),
-              1e-7);
+    EXPECT_LT(
+        RelativeError(CalcWrench(WrenchModel::kExactPoint, kPaper, c.p, c.ma, c.mc).force, f_cd),
+        1e-7);
   }
 }
 

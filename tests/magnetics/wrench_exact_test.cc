@@ -1,8 +1,8 @@
 // Exact (finite-finite) wrench: reference tables, the exact-point limit, grid convergence, Newton's
 // third law and rotation invariance.
-#include <cstdio>
-
 #include <gtest/gtest.h>
+
+#include <cstdio>
 
 #include "magnetics/cylinder_field.h"
 #include "magnetics/exact_wrench.h"
@@ -81,8 +81,8 @@ TEST(ExactWrench, MatchesMidPlaneTable) {
   }
 }
 
-// reference/magnetics.md: the point capsule in the exact EPM field is within 0.16 % of the force and
-// 0.3 % of the torque of the finite-finite model. Measured here, at the table distances:
+// reference/magnetics.md: the point capsule in the exact EPM field is within 0.16 % of the force
+// and 0.3 % of the torque of the finite-finite model. Measured here, at the table distances:
 // - the table poses (heading along the local field): force within 0.163 % (60 mm mid-plane row;
 //   quoted rounded as 0.16 %), so 0.17 %;
 // - headings tilted 0.1-1.57 rad from them: force within 0.18 % of itself; torque within 0.3 % of
@@ -112,9 +112,10 @@ TEST(ExactWrench, ExactPointIsWithinQuotedErrorAtTableDistances) {
       }
     }
   }
-  std::printf("exact-point vs exact at table distances: table poses force %.3f %%; tilted force "
-              "%.3f %%, torque %.3f %% of |m_c||B| (%.3f %% of itself)\n",
-              100 * worst_aligned, 100 * worst_f, 100 * worst_t, 100 * worst_t_own);
+  std::printf(
+      "exact-point vs exact at table distances: table poses force %.3f %%; tilted force "
+      "%.3f %%, torque %.3f %% of |m_c||B| (%.3f %% of itself)\n",
+      100 * worst_aligned, 100 * worst_f, 100 * worst_t, 100 * worst_t_own);
 }
 
 // The capsule magnet is a dipole plus an octupole (its quadrupole vanishes by symmetry), so
@@ -138,8 +139,8 @@ TEST(ExactWrench, TendsToExactPointFarAway) {
 }
 
 // Distance between the capsule magnet (centre p, axis c) and the EPM cylinder, by the exact EPM
-// signed distance sampled densely over the capsule magnet's surface (41 x 120 side, 41 x 120 per end
-// face: sampling error < R_c (pi / 120)^2 / 2 ~ 2 um on a 3.6 mm gap).
+// signed distance sampled densely over the capsule magnet's surface (41 x 120 side, 41 x 120 per
+// end face: sampling error < R_c (pi / 120)^2 / 2 ~ 2 um on a 3.6 mm gap).
 double Gap(const Eigen::Vector3d& p, const Eigen::Vector3d& c) {
   auto sdf = [](const Eigen::Vector3d& x) {
     const double dr = x.head<2>().norm() - kPaper.epm.radius;
@@ -147,7 +148,8 @@ double Gap(const Eigen::Vector3d& p, const Eigen::Vector3d& c) {
     if (dr <= 0 && dz <= 0) return std::max(dr, dz);
     return std::hypot(std::max(dr, 0.0), std::max(dz, 0.0));
   };
-  const Eigen::Vector3d t = std::abs(c.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d t =
+      std::abs(c.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   const Eigen::Vector3d e1 = (t - t.dot(c) * c).normalized(), e2 = c.cross(e1);
   const double rc = kPaper.capsule.radius, hl = 0.5 * kPaper.capsule.length;
   double best = 1e9;
@@ -156,7 +158,8 @@ double Gap(const Eigen::Vector3d& p, const Eigen::Vector3d& c) {
       const double phi = 2 * kPi * j / 120;
       const Eigen::Vector3d n = std::cos(phi) * e1 + std::sin(phi) * e2;
       best = std::min(best, sdf(p + rc * n + (-hl + 2 * hl * i / 40.0) * c));
-      best = std::min({best, sdf(p + rc * i / 40.0 * n + hl * c), sdf(p + rc * i / 40.0 * n - hl * c)});
+      best = std::min(
+          {best, sdf(p + rc * i / 40.0 * n + hl * c), sdf(p + rc * i / 40.0 * n - hl * c)});
     }
   }
   return best;
@@ -172,9 +175,9 @@ Config AtGap(const Eigen::Vector3d& dir, const Eigen::Vector3d& mc, double gap) 
   return Config{hi * dir, kZ, mc};
 }
 
-// The default grid (3 x 8) converges to 1e-6 of the converged grid at a 3.6 mm gap where the capsule
-// faces the EPM's end face or side wall (on its axis or in its mid-plane), for any capsule heading:
-// measured worst 4.9e-7 over 150 headings.
+// The default grid (3 x 8) converges to 1e-6 of the converged grid at a 3.6 mm gap where the
+// capsule faces the EPM's end face or side wall (on its axis or in its mid-plane), for any capsule
+// heading: measured worst 4.9e-7 over 150 headings.
 TEST(ExactWrench, DefaultGridConvergesToOnePpmAt3p6mmGapFaceOn) {
   std::mt19937_64 rng(52);
   double worst = 0;
@@ -202,7 +205,8 @@ TEST(ExactWrench, FinerGridConvergesToOnePpmAt3p6mmGapInAnyPose) {
     const Eigen::Vector3d mc = wrench_test::RandomUnit(&rng);
     // directions toward the edge ring region (both rims) and random ones
     Eigen::Vector3d dir = wrench_test::RandomUnit(&rng);
-    if (k % 2 == 0) dir = Eigen::Vector3d(dir.x(), dir.y(), 0).normalized() + (k % 4 == 0 ? kZ : -kZ);
+    if (k % 2 == 0)
+      dir = Eigen::Vector3d(dir.x(), dir.y(), 0).normalized() + (k % 4 == 0 ? kZ : -kZ);
     const Config c = AtGap(dir.normalized(), mc, 0.0036);
     worst_fine = std::max(worst_fine, NormalizedError(WithGrid(8, 24), c));
     worst_default = std::max(worst_default, NormalizedError(kPaper, c));
@@ -216,9 +220,9 @@ TEST(ExactWrench, FinerGridConvergesToOnePpmAt3p6mmGapInAnyPose) {
 // Newton's third law, computed independently: the wrench on the EPM is the sheet integral over the
 // EPM's own side wall in the capsule magnet's exact field (roles swapped: the EPM is the integrated
 // magnet at -p), and must equal CalcReactionOnEpm (force -f, torque -tau - p x f about the EPM
-// centre). The EPM wall needs a fine grid (its 101.6 mm height in a field varying on ~|p|): 32 x 256
-// is converged to ~1e-9 at |p| >= 90 mm; both sides to 1e-7 relative (torque relative to
-// |tau| + |p||f|).
+// centre). The EPM wall needs a fine grid (its 101.6 mm height in a field varying on ~|p|): 32 x
+// 256 is converged to ~1e-9 at |p| >= 90 mm; both sides to 1e-7 relative (torque relative to |tau|
+// + |p||f|).
 TEST(ExactWrench, ReactionOnEpmMatchesSheetIntegralOverTheEpm) {
   MagnetPair swapped = WithGrid(32, 256);
   std::swap(swapped.epm, swapped.capsule);
@@ -232,8 +236,8 @@ TEST(ExactWrench, ReactionOnEpmMatchesSheetIntegralOverTheEpm) {
   }
 }
 
-// Rigid rotation of (p, ma, mc) rotates the wrench. The quadrature grid is oriented from (p, ma, mc)
-// themselves, so this holds to rounding (1e-12), not merely to quadrature error.
+// Rigid rotation of (p, ma, mc) rotates the wrench. The quadrature grid is oriented from (p, ma,
+// mc) themselves, so this holds to rounding (1e-12), not merely to quadrature error.
 TEST(ExactWrench, RotatesWithTheConfiguration) {
   std::mt19937_64 rng(55);
   for (const Config& c : RandomConfigs(kPaper, 100, 0.06, 0.3, 56)) {

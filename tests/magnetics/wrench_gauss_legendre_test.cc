@@ -1,9 +1,9 @@
 // Gauss-Legendre rule of the exact wrench model.
-#include <cmath>
+#include "magnetics/wrench_gauss_legendre.h"
 
 #include <gtest/gtest.h>
 
-#include "magnetics/wrench_gauss_legendre.h"
+#include <cmath>
 
 namespace capsim::magnetics {
 namespace {
@@ -39,8 +39,8 @@ TEST(GaussLegendre, KnownThreePointRule) {
   EXPECT_NEAR(rule.x[0], -std::sqrt(0.6), 4e-16);  // a few ulp
   EXPECT_EQ(rule.x[1], 0.0);
   EXPECT_NEAR(rule.x[2], std::sqrt(0.6), 4e-16);  // a few ulp
-  EXPECT_NEAR(rule.w[0], 5.0 / 9, 4e-16);  // a few ulp
-  EXPECT_NEAR(rule.w[1], 8.0 / 9, 4e-16);  // a few ulp
+  EXPECT_NEAR(rule.w[0], 5.0 / 9, 4e-16);         // a few ulp
+  EXPECT_NEAR(rule.w[1], 8.0 / 9, 4e-16);         // a few ulp
 }
 
 TEST(GaussLegendre, ClampsNodeCountIntoRange) {

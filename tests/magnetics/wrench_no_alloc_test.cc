@@ -2,12 +2,11 @@
 // the controller and the physics step can call them from their real-time paths. malloc and friends
 // are interposed in this file for the whole test_magnetics program; they only count while a test
 // turns counting on (operator new, std::string and Eigen all end in malloc).
+#include <gtest/gtest.h>
 #include <malloc.h>
 
 #include <atomic>
 #include <cstdlib>
-
-#include <gtest/gtest.h>
 
 #include "magnetics/wrench.h"
 #include "magnetics/wrench_reaction.h"

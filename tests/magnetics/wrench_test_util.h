@@ -1,15 +1,14 @@
 #pragma once
-// Shared helpers of the wrench and Jacobian tests: seeded random configurations, central differences
-// of the wrench, an independent point-dipole field, and block comparisons.
+// Shared helpers of the wrench and Jacobian tests: seeded random configurations, central
+// differences of the wrench, an independent point-dipole field, and block comparisons.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <random>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 #include "magnetics/wrench.h"
 
@@ -94,8 +93,8 @@ inline double RelativeError(const Eigen::Vector3d& a, const Eigen::Vector3d& b) 
   return scale == 0 ? 0 : (a - b).norm() / scale;
 }
 
-// Worst BlockRelativeError of each of the six blocks (row-major F_p .. T_mc) between the analytic J_F
-// of CalcWrenchAndJacobian and central differences, over the configurations.
+// Worst BlockRelativeError of each of the six blocks (row-major F_p .. T_mc) between the analytic
+// J_F of CalcWrenchAndJacobian and central differences, over the configurations.
 inline std::array<double, 6> WorstBlockErrors(WrenchModel model, const MagnetPair& magnets,
                                               const std::vector<Config>& configs, double h_p,
                                               double h_m) {
@@ -115,8 +114,8 @@ inline std::array<double, 6> WorstBlockErrors(WrenchModel model, const MagnetPai
   return worst;
 }
 
-// Time derivative along p(t) = p + v t, ma(t) = exp(S(wa) t) ma, mc(t) = exp(S(wc) t) mc, by central
-// differences with step dt (s).
+// Time derivative along p(t) = p + v t, ma(t) = exp(S(wa) t) ma, mc(t) = exp(S(wc) t) mc, by
+// central differences with step dt (s).
 inline Vector6d WrenchRateByCentralDifference(WrenchModel model, const MagnetPair& magnets,
                                               const Config& c, const Eigen::Vector3d& v,
                                               const Eigen::Vector3d& wa, const Eigen::Vector3d& wc,

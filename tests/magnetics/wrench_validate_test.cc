@@ -1,9 +1,9 @@
 // ValidateWrenchInput, ParseWrenchModel and WrenchModelName.
-#include <limits>
-#include <string>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <limits>
+#include <string>
 
 #include "magnetics/wrench.h"
 
@@ -80,9 +80,11 @@ TEST(ValidateWrenchInput, RejectsCapsuleOverlappingTheEpm) {
   EXPECT_THAT(Check(m, Eigen::Vector3d(0, 0, 0.01), kZ, kZ), MatchesRegex(overlap));
   EXPECT_THAT(Check(m, Eigen::Vector3d(0.02, 0.01, -0.03), kZ, kX), MatchesRegex(overlap));
   // just inside / just outside the bounding-sphere clearance above the top face and beside the wall
-  EXPECT_THAT(Check(m, Eigen::Vector3d(0, 0, top + 0.999 * r_bound), kZ, kZ), MatchesRegex(overlap));
+  EXPECT_THAT(Check(m, Eigen::Vector3d(0, 0, top + 0.999 * r_bound), kZ, kZ),
+              MatchesRegex(overlap));
   EXPECT_EQ(Check(m, Eigen::Vector3d(0, 0, top + 1.001 * r_bound), kZ, kZ), "");
-  EXPECT_THAT(Check(m, Eigen::Vector3d(0, side + 0.999 * r_bound, 0), kZ, kZ), MatchesRegex(overlap));
+  EXPECT_THAT(Check(m, Eigen::Vector3d(0, side + 0.999 * r_bound, 0), kZ, kZ),
+              MatchesRegex(overlap));
   EXPECT_EQ(Check(m, Eigen::Vector3d(0, side + 1.001 * r_bound, 0), kZ, kZ), "");
   // near the edge ring the clearance is measured to the ring (Euclidean), not per face
   const double diag = 1.001 * r_bound / std::sqrt(2.0);

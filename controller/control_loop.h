@@ -45,6 +45,17 @@ inline DampingParams DefaultControlDamping() {
   return damping;
 }
 
+// Diagonal of W_x that makes the task dimensionless and favours heading as the paper does: rows
+// scaled by 1 / (typical rate)^2, torque rows further multiplied by heading_priority (> 1 favours
+// heading). force_rate_scale in N/s, torque_rate_scale in N m/s, both > 0.
+inline Vector6d MakeTaskWeights(double force_rate_scale, double torque_rate_scale,
+                                double heading_priority) {
+  Vector6d w_x;
+  w_x.head<3>().setConstant(1 / (force_rate_scale * force_rate_scale));
+  w_x.tail<3>().setConstant(heading_priority / (torque_rate_scale * torque_rate_scale));
+  return w_x;
+}
+
 struct ControlParams {
   double rate = 100;                                        // control rate, Hz, > 0
   magnetics::WrenchModel model = magnetics::WrenchModel::kDipole;  // kDipole or kExactPoint

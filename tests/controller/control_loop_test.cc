@@ -420,6 +420,21 @@ TEST(ControlLoop, StepNeverAllocates) {
     EXPECT_TRUE(statuses_seen & (1 << static_cast<int>(ControlStatus::kWeakCoupling)));
     EXPECT_TRUE(statuses_seen & (1 << static_cast<int>(ControlStatus::kInvalidInput)));
   }
+  // the inverse alone, for arms other than 6 joints (n > 6 takes JacobiSVD's QR preconditioner)
+  for (int n : {3, 7, 12}) {
+    WeightedDls dls(n);
+    const Eigen::MatrixXd J = Eigen::MatrixXd::Random(6, n);
+    const Eigen::VectorXd w_q_inv = Eigen::VectorXd::Ones(n), z = Eigen::VectorXd::Ones(n);
+    Eigen::VectorXd q_dot(n), null(n);
+    DampingParams damping;
+    damping.lambda = 0.1;
+    damping.task_rank = n < 6 ? n : 6;
+    AllocationCounter counter;
+    dls.Compute(J, Vector6d::Ones(), w_q_inv, damping);
+    dls.Solve(Vector6d::Ones(), q_dot);
+    dls.ProjectToNullSpace(z, null);
+    EXPECT_EQ(counter.count(), 0) << "n " << n;
+  }
   // the counter itself works
   AllocationCounter counter;
   std::unique_ptr<Eigen::MatrixXd> m = std::make_unique<Eigen::MatrixXd>(20, 20);

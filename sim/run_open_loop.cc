@@ -60,7 +60,7 @@ Eigen::VectorXd ScriptHook::operator()(double t) const {
 
 namespace {
 
-void WriteHeader(std::ostream& out, int dof) {
+void WriteHeader(std::ostream& out, int dof, const std::vector<std::string>& extra) {
   std::vector<std::string> cols = {"t [s]"};
   for (int i = 0; i < dof; ++i) cols.push_back("q" + std::to_string(i + 1) + " [rad]");
   for (const char* c : {"epm_x [m]", "epm_y [m]", "epm_z [m]", "epm_qw [1]", "epm_qx [1]", "epm_qy [1]",
@@ -73,11 +73,12 @@ void WriteHeader(std::ostream& out, int dof) {
                         "tether_kinetic [J]", "tether_gravity [J]", "tether_elastic [J]",
                         "tether_energy [J]"})
     cols.push_back(c);
+  cols.insert(cols.end(), extra.begin(), extra.end());
   for (size_t i = 0; i < cols.size(); ++i) out << (i ? "," : "") << cols[i];
   out << "\n";
 }
 
-void WriteRow(std::ostream& out, const World& w) {
+void WriteRow(std::ostream& out, const World& w, const RunOptions& options) {
   out << w.time();
   auto put = [&out](double x) { out << "," << x; };
   const Eigen::VectorXd q = w.q();
@@ -96,6 +97,11 @@ void WriteRow(std::ostream& out, const World& w) {
   for (int i = 0; i < 3; ++i) put(bf[i]);
   const TetherEnergy e = w.Energy();
   put(e.kinetic), put(e.gravity), put(e.elastic), put(e.total());
+  if (options.extra_row) {
+    std::vector<double> extra;
+    options.extra_row(&extra);
+    for (double x : extra) put(x);
+  }
   out << "\n";
 }
 
@@ -123,7 +129,7 @@ RunSummary RunScene(const Scene& scene, const ArmModel* arm, const RunOptions& o
     log.open(dir / "log.csv.tmp");
     if (!log) throw std::runtime_error((dir / "log.csv.tmp").string() + ": cannot write");
     log << std::setprecision(10);
-    WriteHeader(log, arm ? arm->chain.dof() : 0);
+    WriteHeader(log, arm ? arm->chain.dof() : 0, options.extra_columns);
   }
   const auto t0 = std::chrono::steady_clock::now();
   const std::int64_t total_steps = std::llround(scene.run.duration / scene.physics.dt);
@@ -133,7 +139,7 @@ RunSummary RunScene(const Scene& scene, const ArmModel* arm, const RunOptions& o
       options.control_period > 0 ? std::max<std::int64_t>(1, std::llround(options.control_period / scene.physics.dt)) : 1;
   RunSummary summary;
   summary.status = "ok";
-  if (log.is_open()) WriteRow(log, world);
+  if (log.is_open()) WriteRow(log, world, options);
   for (std::int64_t i = 0; i < total_steps; ++i) {
     if (hook && i % control_every == 0) world.SetJointTargets(hook(world));
     const StepResult r = world.Step();
@@ -142,7 +148,16 @@ RunSummary RunScene(const Scene& scene, const ArmModel* arm, const RunOptions& o
       summary.status = std::string(StepStatusName(r.status)) + ": " + r.message;
       break;
     }
-    if (log.is_open() && world.steps() % log_every == 0) WriteRow(log, world);
+    if (options.after_step) {
+      const std::string stop = options.after_step(world);
+      if (!stop.empty()) {
+        summary.ok = false;
+        summary.status = stop;
+        if (log.is_open()) WriteRow(log, world, options);  // the state it stopped in
+        break;
+      }
+    }
+    if (log.is_open() && world.steps() % log_every == 0) WriteRow(log, world, options);
   }
   summary.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   summary.simulated_time = world.time();
@@ -161,6 +176,7 @@ RunSummary RunScene(const Scene& scene, const ArmModel* arm, const RunOptions& o
     j["status"] = summary.status;
     j["ok"] = summary.ok;
     j["state_hash"] = HashHex(summary.state_hash);
+    if (options.extend_summary) options.extend_summary(&j);
     std::ofstream js(dir / "summary.json.tmp");
     js << j.dump(2) << "\n";
     js.close();

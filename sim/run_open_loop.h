@@ -14,6 +14,7 @@
 #include <string>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include "sim/scene.h"
 #include "sim/world.h"
@@ -28,6 +29,12 @@ struct RunOptions {
   double control_period = 0;  // s between hook calls; 0: every physics step
   std::string out_dir;        // empty: no files
   WorldOptions world;
+  // Extensions (the closed loop, sim/closed_loop.h); each may be empty.
+  std::vector<std::string> extra_columns;              // more log.csv columns, "name [unit]"
+  std::function<void(std::vector<double>*)> extra_row;  // appends their values at each log row
+  // Called after every successful step; a non-empty return stops the run with that status.
+  std::function<std::string(const World& world)> after_step;
+  std::function<void(nlohmann::json* summary)> extend_summary;  // adds keys to summary.json
 };
 
 struct RunSummary {

@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 
+#include "controller/control_loop.h"
 #include "magnetics/cylinder_magnet.h"
 #include "magnetics/wrench.h"
 
@@ -100,6 +101,44 @@ struct ScriptSpec {
   std::vector<ScriptWaypoint> waypoints;
 };
 
+
+// Closed loop (controller issue): sim/scene_section_control.cc documents the keys.
+struct ControlSpec {
+  controller::ControlParams params;  // k_p, k_o > 0 required when a trajectory is given
+  double failure_time = 1.0;         // s a failing status (joint-limit, weak-coupling, invalid-input) may persist before the run stops
+};
+
+// Desired path (sim/scene_section_trajectory.cc). kNone: no closed loop (the script, if any, runs).
+struct TrajectorySpec {
+  enum class Type { kNone, kLine, kSine, kPolyline } type = Type::kNone;
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();       // m, W; key absent: the capsule magnet's initial position
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  // horizontal (line, sine)
+  double length = 0;                // m (line)
+  double amplitude = 0;             // m (sine)
+  double wavelength = 0;            // m (sine)
+  double along_track_length = 0;    // m (sine)
+  std::vector<Eigen::Vector3d> waypoints;  // m, W (polyline; inline or from waypoints_csv)
+  std::string waypoints_csv;        // absolute path after loading, or empty
+  double corner_blend = 0;          // m (polyline)
+  double speed = 0;                 // m/s along the path, > 0
+  double start_time = 0;            // s: the desired point holds at the start until then
+  double transient = 0;             // s after start_time excluded from the metrics (start-up transient)
+};
+
+// Pose feedback. truth-noise: the true capsule magnet position plus Gaussian noise, true heading.
+struct LocalizationSpec {
+  std::string mode = "truth-noise";
+  double noise = 0.006;             // position noise standard deviation per axis, m
+};
+
+// Regression bounds on summary values (sim/scene_section_expect.cc).
+struct ExpectBound {
+  std::string key;                  // a summary key, e.g. lateral_deviation_mean_mm
+  bool has_min = false, has_max = false;
+  double min = 0, max = 0;
+  std::string where;                // "FILE:LINE:COL: expect.KEY" for messages
+};
+
 struct Scene {
   std::string file;                 // the YAML it came from (absolute), for messages
   ArmSpec arm;
@@ -114,6 +153,10 @@ struct Scene {
   MagneticsSpec magnetics;
   RunSpec run;
   ScriptSpec script;
+  ControlSpec control;
+  TrajectorySpec trajectory;
+  LocalizationSpec localization;
+  std::vector<ExpectBound> expect;
 };
 
 }  // namespace capsim::sim

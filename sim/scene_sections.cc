@@ -15,6 +15,10 @@ const std::vector<SceneSection>& SceneSections() {
       {"magnetics", ParseMagneticsSection},
       {"run", ParseRunSection},
       {"script", ParseScriptSection},
+      {"control", ParseControlSection},
+      {"trajectory", ParseTrajectorySection},  // after control: checks the gains exist
+      {"localization", ParseLocalizationSection},
+      {"expect", ParseExpectSection},
   };
   return sections;
 }

@@ -38,5 +38,9 @@ void ParsePhysicsSection(const scene_yaml::SourceInfo& src, const YAML::Node& no
 void ParseMagneticsSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene);
 void ParseRunSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene);
 void ParseScriptSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene);
+void ParseControlSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene);
+void ParseTrajectorySection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene);
+void ParseLocalizationSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene);
+void ParseExpectSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene);
 
 }  // namespace capsim::sim

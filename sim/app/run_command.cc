@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "sim/app/closed_run.h"
 #include "sim/app/command_registry.h"
 #include "sim/app/scene_options.h"
 #include "sim/run_open_loop.h"
@@ -18,16 +19,29 @@ namespace {
 struct RunArgs {
   SceneArgs scene;
   std::string out;
+  long long seed = -1;  // < 0: the scene's run.seed
+  int trials = 1;
 };
 
 void Run(const RunArgs& args) {
-  const sim::Scene scene = LoadSceneArgs(args.scene);
+  sim::Scene scene = LoadSceneArgs(args.scene);
+  if (args.seed >= 0) scene.run.seed = static_cast<std::uint64_t>(args.seed);
+  if (args.trials < 1) throw UsageError("--trials: expected an integer >= 1, got " + std::to_string(args.trials));
+  const bool closed_loop = scene.trajectory.type != sim::TrajectorySpec::Type::kNone;
+  if (!closed_loop && args.trials != 1) {
+    throw UsageError("--trials: expected 1 for a scene without a trajectory (open loop is deterministic)");
+  }
   std::unique_ptr<sim::ArmModel> arm;
   sim::RunSummary summary;
   try {
     if (!scene.arm.urdf.empty()) {
       arm = std::make_unique<sim::ArmModel>();
       arm->chain = sim::LoadSceneChain(scene);
+    }
+    if (closed_loop) {
+      if (!arm) throw UsageError(scene.file + ": trajectory: a closed loop needs an arm");
+      RunClosedLoopTrials(scene, *arm, args.out, args.trials);
+      return;
     }
     sim::RunOptions options;
     options.out_dir = args.out;
@@ -44,9 +58,14 @@ void Run(const RunArgs& args) {
 
 CommandRegistration registration([](CLI::App& app) {
   auto args = std::make_shared<RunArgs>();
-  CLI::App* cmd = app.add_subcommand("run", "Run a scene open loop; write DIR/log.csv and DIR/summary.json");
+  CLI::App* cmd = app.add_subcommand("run", "Run a scene (closed loop if it has a trajectory, else its script); write DIR/log.csv and DIR/summary.json");
   AddSceneArgs(cmd, &args->scene);
   cmd->add_option("--out", args->out, "output directory")->required();
+  cmd->add_option("--seed", args->seed, "noise seed (default: the scene's run.seed)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--trials", args->trials,
+                  "closed loop: trials with seeds seed..seed+K-1, one subfolder each, pooled summary")
+      ->check(CLI::PositiveNumber);
   cmd->callback([args] { Run(*args); });
 });
 

@@ -1,0 +1,89 @@
+#pragma once
+// The closed loop in the simulator (controller issue): each control tick the true capsule magnet
+// position is read from the World, Gaussian noise of std localization.noise is added per axis
+// (the paper's truth-plus-noise simulation; the heading is passed true), and controller::ControlLoop
+// turns it and the measured joints into joint targets for the arm's servo. Physics runs at
+// physics.dt, control at control.rate (sim/run_open_loop.h's ControlHook).
+//
+// The run stops, keeping its log, when a failing controller status (joint-limit, weak-coupling,
+// invalid-input, invalid-config) lasts control.failure_time: the status names the cause.
+//
+// Metrics, as the paper measures them (Section IV): the lateral deviation |d| of the true capsule
+// magnet centre from the path (controller::Trajectory::LateralDeviation: along the path's fixed
+// lateral axis for the line and the sine) and the heading error (angle between the capsule
+// heading projected on the barrier plane and the path heading there), sampled at every control
+// tick with trajectory.start_time + trajectory.transient <= t <= the path's end time; mean,
+// population std and max. Plus the largest |magnetic force| on the capsule and |barrier contact
+// force| over all physics steps, simulated and wall time and the real-time factor.
+//
+// Extra log.csv columns (after the open-loop ones), from the last control tick:
+//   true_x/y/z [m], true_hx/hy/hz [1]   capsule magnet centre and heading (W)
+//   est_x/y/z [m]                       noisy position given to the controller
+//   filt_x/y/z [m]                      the controller's filtered position
+//   des_x/y/z [m], des_hx/hy/hz [1]     desired pose
+//   lateral_deviation [m] (signed, left of the path positive), heading_error [rad]
+//   pred_fx/fy/fz [N]                   the controller's predicted force
+//   control_status [code]               0 ok, 1 singular, 2 joint-limit, 3 force-limit,
+//                                       4 weak-coupling, 5 invalid-input, 6 invalid-config
+#include <cstdint>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sim/run_open_loop.h"
+#include "sim/scene.h"
+#include "sim/world.h"
+
+namespace capsim::sim {
+
+// Standard normal variates from std::mt19937_64 (its output is fixed by the standard) by the
+// Box-Muller transform written out here, so a seed gives the same stream on every platform
+// (std::normal_distribution's algorithm is implementation-defined).
+class GaussianNoise {
+ public:
+  explicit GaussianNoise(std::uint64_t seed) : engine_(seed) {}
+  double Next();
+
+ private:
+  double Uniform();  // in (0, 1]: 53 random bits
+  std::mt19937_64 engine_;
+  double spare_ = 0;
+  bool has_spare_ = false;
+};
+
+// The summary keys a scene's `expect:` may bound (also written to summary.json).
+const std::vector<const char*>& SummaryKeys();
+
+struct ClosedLoopSamples {
+  std::vector<double> lateral_m;    // |lateral deviation| at each metric tick, m
+  std::vector<double> heading_rad;  // heading error at each metric tick, rad
+  double max_magnetic_force = 0;    // N
+  double max_barrier_force = 0;     // N
+  double simulated_time = 0;        // s
+  double wall_time = 0;             // s
+};
+
+// Pools trials: samples concatenated, maxima of maxima, times summed.
+ClosedLoopSamples PoolSamples(const std::vector<ClosedLoopSamples>& trials);
+// The SummaryKeys() values of these samples (plus metric_samples).
+nlohmann::json MetricsJson(const ClosedLoopSamples& samples);
+// One line per failed `expect:` bound of the scene ("expect.KEY: 6.1 > max 5.2 (FILE:LINE)"); a key
+// missing from the summary (e.g. no samples) fails too.
+std::vector<std::string> CheckExpect(const Scene& scene, const nlohmann::json& summary);
+
+struct ClosedLoopResult {
+  RunSummary run;
+  ClosedLoopSamples samples;
+};
+
+// Runs the scene's closed loop (scene.trajectory set) with noise seeded by scene.run.seed; writes
+// out_dir/log.csv and summary.json (with the metrics) unless out_dir is empty. progress, if set,
+// gets the fraction of the simulated duration done, every 1% of it. Throws SceneError on a scene
+// without a trajectory or one the controller rejects.
+ClosedLoopResult RunClosedLoop(const Scene& scene, const ArmModel& arm, const std::string& out_dir,
+                               const std::function<void(double)>& progress = {});
+
+}  // namespace capsim::sim

@@ -9,8 +9,9 @@
 // evaluates them with one quadratically convergent Landen/AGM-type iteration. It is linear in (a, b).
 //
 // p <= 0 (the Cauchy principal value for p < 0) goes through Bulirsch's transformation to a
-// positive p; p = 0 exactly, which the cylinder field meets at rho = R, takes that same branch
-// (p = 0 needs no principal value: the integrand is regular) and gives a finite result.
+// positive p; p = 0 exactly, which the cylinder field meets at rho = R (with b = gamma = 0 too),
+// takes that same branch. The integral exists at p = 0 only for b = 0 (b sin^2/cos^2 diverges);
+// then the integrand is regular and the branch gives it.
 //
 // The template runs on double and on the forward-mode jets of cylinder_jet.h (the iteration is
 // smooth in all four arguments; the stopping test looks at values only). Never throws, never

@@ -20,7 +20,9 @@ namespace {
 
 constexpr int kMaxDerivative = 7;
 
-// Taylor coefficients g_n = g^(n)(x0) / n!, n = 0..kMaxDerivative, of x / sqrt(x^2 + a^2).
+// Taylor coefficients g_n = g^(n)(x0) / n!, n = 0..kMaxDerivative, of x / sqrt(x^2 + a^2), except
+// that g_0 is returned as g(x0) - sign(x0) = -sign(x0) a^2 / (S (S + |x0|)), S = sqrt(x0^2 + a^2):
+// far out on the axis h = (Br/2)(g(z+b) - g(z-b)) then loses only ~z/b eps instead of (z/a)^3 eps.
 void SheetAxisTaylor(double x0, double a, double* g) {
   const double u0 = x0 * x0 + a * a;
   const double u1 = 2.0 * x0;
@@ -31,7 +33,8 @@ void SheetAxisTaylor(double x0, double a, double* g) {
   for (int n = 2; n <= kMaxDerivative; ++n) {
     s[n] = ((0.5 - n) * u1 * s[n - 1] + (1.0 - n) * s[n - 2]) * inv_u0 / n;
   }
-  g[0] = x0 * s[0];
+  const double sheet = std::sqrt(u0);
+  g[0] = (x0 < 0 ? 1.0 : -1.0) * a * a / (sheet * (sheet + std::abs(x0)));
   for (int n = 1; n <= kMaxDerivative; ++n) g[n] = x0 * s[n] + s[n - 1];
 }
 
@@ -47,11 +50,14 @@ AxisymmetricJet AxisSeriesJet(const CylinderMagnet& magnet, double w, double z) 
   SheetAxisTaylor(z - b, a, gm);
   // d[n] = h^(n)(z) = n! (Br/2) (g+_n - g-_n).
   double d[kMaxDerivative + 1];
+  // The signs that g_0 left out: 1 - 1 = 0 outside the end planes, 2 between them.
+  const double sign_gap = (z + b < 0 ? -1.0 : 1.0) - (z - b < 0 ? -1.0 : 1.0);
   double factorial = 1.0;
   for (int n = 0; n <= kMaxDerivative; ++n) {
     if (n > 0) factorial *= n;
     d[n] = 0.5 * magnet.remanence * factorial * (gp[n] - gm[n]);
   }
+  d[0] += 0.5 * magnet.remanence * sign_gap;
   // F_k(z), G_k(z): coefficients of w^k; suffix z: their z-derivatives.
   const double f0 = -d[1] / 2, f1 = d[3] / 16, f2 = -d[5] / 384;
   AxisymmetricJet out;

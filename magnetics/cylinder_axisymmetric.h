@@ -13,6 +13,17 @@
 
 namespace capsim::magnetics::cylinder_internal {
 
+// Branch switches (cylinder_field.cc), chosen from the errors measured against the long-double
+// reference of tests/magnetics/field_reference.h for L = 2R:
+// far field for r >= kFarFieldRatio * sqrt(R^2 + L^2/4): there the closed form's on-axis error has
+// grown to ~1e-13 (it goes like (r/R)^3 eps: 6e-12 at 30 R, 6e-10 at 170 R) while six multipole
+// terms are off by < 1e-13 ((sqrt(R^2 + L^2/4) / r)^12 truncation). With dipole + octupole alone
+// the best switch would be ~200 R at ~1.5e-9, hence the extra terms.
+inline constexpr double kFarFieldRatio = 12.0;
+// Axis series for rho < kAxisSeriesRatio * l: series truncation ~(rho/l)^4 ~ 1e-12 and closed-form
+// loss ~eps l / rho ~ 2e-13 there.
+inline constexpr double kAxisSeriesRatio = 1e-3;
+
 struct AxisymmetricJet {
   double G = 0;     // B_z, T
   double F = 0;     // B_rho / rho, T/m

@@ -28,10 +28,8 @@ namespace {
 
 using cylinder_internal::AxisymmetricJet;
 
-// Far-field switch, in units of the enclosing-sphere radius sqrt(R^2 + L^2/4).
-constexpr double kFarFieldRatio = 12.0;
-// Axis-series switch, in units of the distance from the axis point to the nearest edge ring.
-constexpr double kAxisSeriesRatio = 1e-3;
+using cylinder_internal::kAxisSeriesRatio;
+using cylinder_internal::kFarFieldRatio;
 // IsFieldDefined: excluded tube around each edge ring, in units of R.
 constexpr double kEdgeExclusion = 1e-12;
 

@@ -18,6 +18,7 @@
 // checks the elementary z' step. Test-only code: it allocates freely.
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -26,7 +27,9 @@ namespace capsim::magnetics::testing {
 using Real = long double;
 
 // Adaptive Gauss-Kronrod (7, 15) of a two-component integrand over [lo, hi]. Stops splitting an
-// interval when its |K15 - G7| (max over components) is below abs_tol * (its length / total).
+// interval when its |K15 - G7| (max over components) is below abs_tol * (its length / total), or
+// below the rounding floor 100 eps * integral of |f| over it (else a tolerance finer than the
+// rounding of a sharp peak would split it down to max_depth).
 template <typename Integrand>
 std::pair<Real, Real> IntegrateGk15(const Integrand& f, Real lo, Real hi, Real abs_tol,
                                     int max_depth = 60) {
@@ -51,12 +54,13 @@ std::pair<Real, Real> IntegrateGk15(const Integrand& f, Real lo, Real hi, Real a
     const Piece piece = stack.back();
     stack.pop_back();
     const Real c = 0.5L * (piece.lo + piece.hi), h = 0.5L * (piece.hi - piece.lo);
-    Real k0 = 0, k1 = 0, g0 = 0, g1 = 0;
+    Real k0 = 0, k1 = 0, g0 = 0, g1 = 0, kabs = 0;
     for (int i = 0; i < 8; ++i) {
       if (i == 7) {
         const std::pair<Real, Real> v = f(c);
         k0 += kWk[7] * v.first;
         k1 += kWk[7] * v.second;
+        kabs += kWk[7] * (std::fabs(v.first) + std::fabs(v.second));
         g0 += kWg[3] * v.first;
         g1 += kWg[3] * v.second;
         continue;
@@ -65,14 +69,17 @@ std::pair<Real, Real> IntegrateGk15(const Integrand& f, Real lo, Real hi, Real a
       const std::pair<Real, Real> vp = f(c + h * kXk[i]);
       k0 += kWk[i] * (vm.first + vp.first);
       k1 += kWk[i] * (vm.second + vp.second);
+      kabs += kWk[i] * (std::fabs(vm.first) + std::fabs(vp.first) + std::fabs(vm.second) +
+                        std::fabs(vp.second));
       if (i % 2 == 1) {  // the Gauss nodes are the odd Kronrod nodes
         g0 += kWg[i / 2] * (vm.first + vp.first);
         g1 += kWg[i / 2] * (vm.second + vp.second);
       }
     }
-    k0 *= h, k1 *= h, g0 *= h, g1 *= h;
+    k0 *= h, k1 *= h, g0 *= h, g1 *= h, kabs *= h;
     const Real err = std::max(std::fabs(k0 - g0), std::fabs(k1 - g1));
-    if (err <= abs_tol * (2 * h / total) || piece.depth >= max_depth) {
+    const Real rounding_floor = 100 * std::numeric_limits<Real>::epsilon() * kabs;
+    if (err <= abs_tol * (2 * h / total) || err <= rounding_floor || piece.depth >= max_depth) {
       sum0 += k0;
       sum1 += k1;
     } else {

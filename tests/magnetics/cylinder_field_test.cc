@@ -363,35 +363,37 @@ double HessianNorm(const Hessian& h) {
   return std::sqrt(h[0].squaredNorm() + h[1].squaredNorm() + h[2].squaredNorm());
 }
 
-// Step h = 1e-5 l (l: LocalScale): truncation h^2 |d3B| / 6 ~ 2e-11 |gradB|, roundoff
-// eps |B| / h ~ 2e-11 |gradB| (|B| / l ~ |gradB|). 1e-8 of the norm leaves a margin of ~100 for
-// the constants (the measured worst is ~3e-10).
+// Step h = 1e-5 l (l: LocalScale): truncation h^2 |d3B| / 6 ~ 2e-11 |B| / l, roundoff
+// eps |B| / h ~ 2e-11 |B| / l. The budget is therefore set against |gradB| + |B| / l (the second
+// term matters where the gradient is small, e.g. zero at the centre): 1e-8 of it leaves a margin of
+// ~100 for the constants (the measured worst is ~3e-10).
 TEST(CylinderField, GradientMatchesCentralDifference) {
   constexpr double kTol = 1e-8;
   for (const CylinderMagnet& m : {kUnit, kPaperEpm, kRod}) {
     for (const Eigen::Vector3d& p : DerivativePoints(m)) {
-      const double h = 1e-5 * LocalScale(m, p);
+      const double l = LocalScale(m, p);
+      const double h = 1e-5 * l;
       Eigen::Vector3d B;
       Eigen::Matrix3d gradB;
       CalcCylinderFieldAndGradient(m, p, &B, &gradB);
       const Eigen::Matrix3d fd = CentralDifferenceOfField(m, p, h);
-      EXPECT_LT((gradB - fd).norm(), kTol * gradB.norm()) << "p=" << p.transpose() << "\n"
-                                                          << gradB << "\nfd\n"
-                                                          << fd;
-      // The one-call forms agree bit for bit.
+      EXPECT_LE((gradB - fd).norm(), kTol * (gradB.norm() + B.norm() / l))
+          << "p=" << p.transpose() << "\n" << gradB << "\nfd\n" << fd;
+      // The one-call forms agree (the field-only call skips the jets: rounding differs).
       EXPECT_EQ((CalcCylinderFieldGradient(m, p) - gradB).norm(), 0.0);
-      EXPECT_EQ((CalcCylinderField(m, p) - B).norm(), 0.0) << p.transpose();
+      EXPECT_LE((CalcCylinderField(m, p) - B).norm(), 1e-14 * B.norm()) << p.transpose();
     }
   }
 }
 
 // Same step and error budget as the gradient test, one derivative higher (central differences of
-// the analytic gradient). The Hessian call's B and gradB equal the lower-order calls' to rounding.
+// the analytic gradient; the floor is |B| / l^2). The Hessian call's B and gradB equal the lower-order calls' to rounding.
 TEST(CylinderField, HessianMatchesCentralDifferenceOfGradient) {
   constexpr double kTol = 1e-8;
   for (const CylinderMagnet& m : {kUnit, kPaperEpm, kRod}) {
     for (const Eigen::Vector3d& p : DerivativePoints(m)) {
-      const double h = 1e-5 * LocalScale(m, p);
+      const double l = LocalScale(m, p);
+      const double h = 1e-5 * l;
       Eigen::Vector3d B;
       Eigen::Matrix3d gradB;
       Hessian hessB;
@@ -399,12 +401,13 @@ TEST(CylinderField, HessianMatchesCentralDifferenceOfGradient) {
       const Hessian fd = CentralDifferenceOfGradient(m, p, h);
       Hessian diff;
       for (int i = 0; i < 3; ++i) diff[i] = hessB[i] - fd[i];
-      EXPECT_LT(HessianNorm(diff), kTol * HessianNorm(hessB)) << "p=" << p.transpose();
+      EXPECT_LE(HessianNorm(diff), kTol * (HessianNorm(hessB) + B.norm() / (l * l)))
+          << "p=" << p.transpose();
       Eigen::Vector3d B1;
       Eigen::Matrix3d gradB1;
       CalcCylinderFieldAndGradient(m, p, &B1, &gradB1);
-      EXPECT_LT((B - B1).norm(), 1e-14 * B.norm());
-      EXPECT_LT((gradB - gradB1).norm(), 1e-12 * gradB.norm());
+      EXPECT_LE((B - B1).norm(), 1e-14 * B.norm());
+      EXPECT_LE((gradB - gradB1).norm(), 1e-12 * (gradB.norm() + B.norm() / l));
     }
   }
 }
@@ -419,20 +422,25 @@ TEST(CylinderField, DivergenceAndCurlVanishOutsideTheSheet) {
   for (const CylinderMagnet& m : {kUnit, kPaperEpm}) {
     for (const Eigen::Vector3d& p : DerivativePoints(m)) {
       const Eigen::Matrix3d g = CalcCylinderFieldGradient(m, p);
-      EXPECT_LT(std::fabs(g.trace()), kTolAnalytic * g.norm()) << p.transpose();
-      EXPECT_LT((g - g.transpose()).norm(), kTolAnalytic * g.norm()) << p.transpose();
+      const double floor = CalcCylinderField(m, p).norm() / LocalScale(m, p);
+      EXPECT_LE(std::fabs(g.trace()), kTolAnalytic * (g.norm() + floor)) << p.transpose();
+      EXPECT_LE((g - g.transpose()).norm(), kTolAnalytic * (g.norm() + floor)) << p.transpose();
       const Eigen::Matrix3d fd = CentralDifferenceOfField(m, p, 1e-5 * LocalScale(m, p));
-      EXPECT_LT(std::fabs(fd.trace()), kTolDifference * fd.norm()) << p.transpose();
-      EXPECT_LT((fd - fd.transpose()).norm(), kTolDifference * fd.norm()) << p.transpose();
+      EXPECT_LE(std::fabs(fd.trace()), kTolDifference * (fd.norm() + floor)) << p.transpose();
+      EXPECT_LE((fd - fd.transpose()).norm(), kTolDifference * (fd.norm() + floor))
+          << p.transpose();
     }
   }
 }
 
 // B(Rz p) = Rz B(p), gradB -> Rz gradB Rz^T, hessB[i](j,k) -> sum Rz_ia Rz_jb Rz_kc hessB[a](b,c)
 // for any rotation Rz about the magnet axis. Both sides are computed independently at different
-// points, so agreement is to the rounding of the evaluation: 1e-12 relative.
+// points, so agreement is to the rounding of the evaluation: 1e-12 relative for B and gradB
+// (plus the |B| / l floor where gradB vanishes, at the centre), 1e-10 for hessB, whose closed form
+// just outside the axis-series switch carries ~3e-11 of rounding (the eps l / rho loss).
 TEST(CylinderField, RotatesWithRotationsAboutTheAxis) {
   constexpr double kTol = 1e-12;
+  constexpr double kTolHessian = 1e-10;
   for (const Eigen::Vector3d& p : DerivativePoints(kPaperEpm)) {
     for (double angle : {0.3, 1.7, -2.4}) {
       const Eigen::Matrix3d Rz = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -441,8 +449,10 @@ TEST(CylinderField, RotatesWithRotationsAboutTheAxis) {
       Hessian H0, H1;
       CalcCylinderFieldHessian(kPaperEpm, p, &B0, &G0, &H0);
       CalcCylinderFieldHessian(kPaperEpm, Rz * p, &B1, &G1, &H1);
-      EXPECT_LT((B1 - Rz * B0).norm(), kTol * B0.norm()) << p.transpose();
-      EXPECT_LT((G1 - Rz * G0 * Rz.transpose()).norm(), kTol * G0.norm()) << p.transpose();
+      const double l = LocalScale(kPaperEpm, p);
+      EXPECT_LE((B1 - Rz * B0).norm(), kTol * B0.norm()) << p.transpose();
+      EXPECT_LE((G1 - Rz * G0 * Rz.transpose()).norm(), kTol * (G0.norm() + B0.norm() / l))
+          << p.transpose();
       Hessian rotated;
       for (int i = 0; i < 3; ++i) {
         rotated[i].setZero();
@@ -450,7 +460,8 @@ TEST(CylinderField, RotatesWithRotationsAboutTheAxis) {
       }
       Hessian diff;
       for (int i = 0; i < 3; ++i) diff[i] = H1[i] - rotated[i];
-      EXPECT_LT(HessianNorm(diff), kTol * HessianNorm(H0)) << p.transpose();
+      EXPECT_LE(HessianNorm(diff), kTolHessian * (HessianNorm(H0) + B0.norm() / (l * l)))
+          << p.transpose();
     }
   }
 }
@@ -466,10 +477,13 @@ TEST(CylinderField, MirrorSymmetricInTheMidPlane) {
   }
 }
 
-// The branches meet without a visible step: each side of each switch agrees with the other to
-// the branch errors (~1e-12) on B, gradB and hessB. 1e-10 relative.
+// The branches meet without a visible step. Each pair straddles a switch by +-1e-9 of its radius;
+// the field's own change over that step is removed with the next derivative (B0 + gradB0 dp,
+// gradB0 + hessB0 dp), leaving O(dp^2) ~ 1e-18 and the branch errors (~1e-12): 1e-10 relative for B
+// and gradB. hessB is compared directly: its change over the step is ~5 * 2e-9, so 3e-8.
 TEST(CylinderField, BranchesAgreeAtTheirSwitches) {
   constexpr double kTol = 1e-10;
+  constexpr double kTolHessian = 3e-8;
   for (const CylinderMagnet& m : {kUnit, kPaperEpm, kDisk, kRod}) {
     const double R = m.radius, b = 0.5 * m.length;
     const double z = 0.3 * b;
@@ -487,11 +501,14 @@ TEST(CylinderField, BranchesAgreeAtTheirSwitches) {
       Hessian H0, H1;
       CalcCylinderFieldHessian(m, pr.first, &B0, &G0, &H0);
       CalcCylinderFieldHessian(m, pr.second, &B1, &G1, &H1);
-      EXPECT_LT((B1 - B0).norm(), kTol * B0.norm()) << pr.first.transpose();
-      EXPECT_LT((G1 - G0).norm(), kTol * G0.norm()) << pr.first.transpose();
+      const Eigen::Vector3d dp = pr.second - pr.first;
+      Eigen::Matrix3d G_predicted = G0;
+      for (int i = 0; i < 3; ++i) G_predicted.row(i) += (H0[i] * dp).transpose();
+      EXPECT_LT((B1 - (B0 + G0 * dp)).norm(), kTol * B0.norm()) << pr.first.transpose();
+      EXPECT_LT((G1 - G_predicted).norm(), kTol * G0.norm()) << pr.first.transpose();
       Hessian diff;
       for (int i = 0; i < 3; ++i) diff[i] = H1[i] - H0[i];
-      EXPECT_LT(HessianNorm(diff), 1e3 * kTol * HessianNorm(H0)) << pr.first.transpose();
+      EXPECT_LT(HessianNorm(diff), kTolHessian * HessianNorm(H0)) << pr.first.transpose();
     }
   }
 }

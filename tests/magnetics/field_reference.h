@@ -30,9 +30,10 @@ using Real = long double;
 // interval when its |K15 - G7| (max over components) is below abs_tol * (its length / total), or
 // below the rounding floor 100 eps * integral of |f| over it (else a tolerance finer than the
 // rounding of a sharp peak would split it down to max_depth).
+// At most max_pieces intervals are examined (a guard: every case in the tests needs < 1e4).
 template <typename Integrand>
 std::pair<Real, Real> IntegrateGk15(const Integrand& f, Real lo, Real hi, Real abs_tol,
-                                    int max_depth = 60) {
+                                    int max_depth = 60, long max_pieces = 2000000) {
   static const Real kXk[8] = {0.991455371120812639206854697526329L, 0.949107912342758524526189684047851L,
                               0.864864423359769072789712788640926L, 0.741531185599394439863864773280788L,
                               0.586087235467691130294144845693013L, 0.405845151377397166906606412076961L,
@@ -50,7 +51,9 @@ std::pair<Real, Real> IntegrateGk15(const Integrand& f, Real lo, Real hi, Real a
   std::vector<Piece> stack{{lo, hi, 0}};
   Real sum0 = 0, sum1 = 0;
   const Real total = hi - lo;
+  long pieces = 0;
   while (!stack.empty()) {
+    ++pieces;
     const Piece piece = stack.back();
     stack.pop_back();
     const Real c = 0.5L * (piece.lo + piece.hi), h = 0.5L * (piece.hi - piece.lo);
@@ -79,7 +82,8 @@ std::pair<Real, Real> IntegrateGk15(const Integrand& f, Real lo, Real hi, Real a
     k0 *= h, k1 *= h, g0 *= h, g1 *= h, kabs *= h;
     const Real err = std::max(std::fabs(k0 - g0), std::fabs(k1 - g1));
     const Real rounding_floor = 100 * std::numeric_limits<Real>::epsilon() * kabs;
-    if (err <= abs_tol * (2 * h / total) || err <= rounding_floor || piece.depth >= max_depth) {
+    if (err <= abs_tol * (2 * h / total) || err <= rounding_floor || piece.depth >= max_depth ||
+        pieces >= max_pieces) {
       sum0 += k0;
       sum1 += k1;
     } else {
@@ -109,7 +113,13 @@ inline std::pair<Real, Real> ReferenceFieldRhoZ(const ReferenceCylinder& m, Real
     const Real sp = std::sqrt(q2 + (z + b) * (z + b));
     const Real sm = std::sqrt(q2 + (z - b) * (z - b));
     const Real f_rho = c * 4 * z * b / (sm * sp * (sm + sp));
-    const Real f_z = ((a - rho) + rho * one_minus_c) / q2 * ((z + b) / sp - (z - b) / sm);
+    // (z+b)/S+ - (z-b)/S- with x / sqrt(x^2 + q^2) = sgn(x) - sgn(x) q^2 / (S (S + |x|)): far
+    // out the two ratios agree to ~q^2 / z^2, which would otherwise be lost to rounding.
+    const Real xp = z + b, xm = z - b;
+    const Real sgn_p = xp < 0 ? -1 : 1, sgn_m = xm < 0 ? -1 : 1;
+    const Real bracket = (sgn_p - sgn_m) + q2 * (sgn_m / (sm * (sm + std::fabs(xm))) -
+                                                 sgn_p / (sp * (sp + std::fabs(xp))));
+    const Real f_z = ((a - rho) + rho * one_minus_c) / q2 * bracket;
     return {f_rho, f_z};
   };
   auto abs_integrand = [&](Real phi) -> std::pair<Real, Real> {

@@ -121,23 +121,35 @@ Eigen::Isometry3d EpmAbove() {
   return X_WE;
 }
 
-// Settled (2 s), the plate's push plus weight balance the magnetic force: f + m g + f_contact = 0.
-// 1 % of |f| (~2.5 N) is the bound; the heading follows the local field within 0.01 rad
-// (the tether's joint stiffness 2e-5 N m/rad against m |B| ~ 0.1 N m/rad leaves ~1e-4 rad).
+// Pressed against the plate, the plate's push plus weight balance the magnetic force:
+// f + m g + f_contact = m a. The capsule is round and the magnet symmetric about its axis, so it
+// can roll sideways (across the plate, nothing damps that) and it does oscillate by a few mm about
+// the field's minimum; so the balance is checked on the average over the second second
+// (~6 periods: m <a> ~ m dv / T ~ 1e-3 N). 1 % of |f| (~2.5 N) is the bound; the heading
+// follows the local field within 0.01 rad (the tether's joint stiffness 2e-5 N m/rad against
+// m |B| ~ 0.1 N m/rad leaves ~1e-4 rad).
 TEST(World, CapsuleUnderFixedEpmSettlesAgainstBarrierInForceBalance) {
   const Scene scene = PressedCapsuleScene();
   World world(scene, nullptr);
   world.SetEpmPose(EpmAbove());
+  const Eigen::Vector3d weight = scene.capsule.mass * scene.physics.gravity;
+  Eigen::Vector3d mean_f = Eigen::Vector3d::Zero(), mean_residual = Eigen::Vector3d::Zero();
+  int samples = 0;
   for (int i = 0; i < 2000; ++i) {
     const StepResult r = world.Step();
     ASSERT_TRUE(r.ok()) << r.message;
+    if (i >= 1000) {
+      const Eigen::Vector3d f = world.magnetic_wrench().force;
+      mean_f += f;
+      mean_residual += f + weight - world.CapsuleContactForce();
+      ++samples;
+    }
   }
-  const Eigen::Vector3d f = world.magnetic_wrench().force;
-  const Eigen::Vector3d weight = scene.capsule.mass * scene.physics.gravity;
-  const Eigen::Vector3d on_capsule = -world.CapsuleContactForce();
-  EXPECT_GT(f.z(), 1.0) << "expected an attraction of ~2.5 N upward";
-  EXPECT_LT((f + weight + on_capsule).norm(), 0.01 * f.norm())
-      << "f " << f.transpose() << " contact " << on_capsule.transpose();
+  mean_f /= samples;
+  mean_residual /= samples;
+  EXPECT_GT(mean_f.z(), 1.0) << "expected an attraction of ~2.5 N upward";
+  EXPECT_LT(mean_residual.norm(), 0.01 * mean_f.norm())
+      << "mean f " << mean_f.transpose() << " N, mean residual " << mean_residual.transpose() << " N";
   EXPECT_NEAR(world.X_WC().translation().z(), 0.020, 1e-3);  // touching the plate
   const Eigen::Isometry3d X_WE = world.X_WE();
   const Eigen::Vector3d B_W =

@@ -1,6 +1,7 @@
 // DH tables as data; see dh_table.h for the regrouping that turns a DH table into a KinematicChain:
 //   prod_i Rz(off_i + q_i) Tz(d_i) Tx(a_i) Rx(alpha_i)
-//     = Rz(off_1) Rz(q_1) [Tz(d_1) Tx(a_1) Rx(alpha_1) Rz(off_2)] Rz(q_2) ... Rz(q_n) [Tz(d_n) Tx(a_n) Rx(alpha_n)],
+//     = Rz(off_1) Rz(q_1) [Tz(d_1) Tx(a_1) Rx(alpha_1) Rz(off_2)] Rz(q_2) ... Rz(q_n) [Tz(d_n)
+//     Tx(a_n) Rx(alpha_n)],
 // since Rz(off + q) = Rz(off) Rz(q).
 #include "controller/dh_table.h"
 
@@ -29,14 +30,14 @@ Eigen::Isometry3d FixedPart(double d, double a, double alpha, double theta) {
 std::vector<DhRow> Rv6sdlDhTable() {
   // d (m), theta offset, a (m), alpha, min, max (deg), max speed (deg/s): robot.md
   const double rows[6][7] = {
-      {0.350, 0, 0.085, -90, -170, 170, 250},  {0, -90, 0.380, 0, -92, 135, 267},
-      {0, -90, 0.100, -90, -129, 166, 267},    {0.425, 0, 0, 90, -160, 160, 352},
-      {0, 180, 0, 90, -120, 120, 450},         {0.085, 0, 0, 0, -360, 360, 660},
+      {0.350, 0, 0.085, -90, -170, 170, 250}, {0, -90, 0.380, 0, -92, 135, 267},
+      {0, -90, 0.100, -90, -129, 166, 267},   {0.425, 0, 0, 90, -160, 160, 352},
+      {0, 180, 0, 90, -120, 120, 450},        {0.085, 0, 0, 0, -360, 360, 660},
   };
   std::vector<DhRow> table;
   for (const auto& r : rows) {
-    table.push_back(DhRow{r[0], r[1] * kDeg, r[2], r[3] * kDeg, r[4] * kDeg, r[5] * kDeg,
-                          r[6] * kDeg});
+    table.push_back(
+        DhRow{r[0], r[1] * kDeg, r[2], r[3] * kDeg, r[4] * kDeg, r[5] * kDeg, r[6] * kDeg});
   }
   return table;
 }
@@ -70,9 +71,9 @@ KinematicChain MakeChainFromDh(const std::vector<DhRow>& rows, const Eigen::Isom
   for (size_t i = 0; i < rows.size(); ++i) {
     RevoluteJoint joint;
     joint.name = "joint" + std::to_string(i + 1);
-    joint.X_PJ = i == 0 ? FixedPart(0, 0, 0, rows[0].theta_offset)
-                        : FixedPart(rows[i - 1].d, rows[i - 1].a, rows[i - 1].alpha,
-                                    rows[i].theta_offset);
+    joint.X_PJ =
+        i == 0 ? FixedPart(0, 0, 0, rows[0].theta_offset)
+               : FixedPart(rows[i - 1].d, rows[i - 1].a, rows[i - 1].alpha, rows[i].theta_offset);
     joint.axis_J = Eigen::Vector3d::UnitZ();
     joint.lower = rows[i].lower;
     joint.upper = rows[i].upper;

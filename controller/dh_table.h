@@ -6,9 +6,8 @@
 //
 // Convention (standard DH): X_{F(i-1) Fi} = Rz(theta_offset_i + q_i) Tz(d_i) Tx(a_i) Rx(alpha_i),
 // F0 = the arm base A, Fn = the tool flange T.
-#include <vector>
-
 #include <Eigen/Geometry>
+#include <vector>
 
 #include "controller/kinematic_chain.h"
 
@@ -36,15 +35,15 @@ std::vector<Eigen::Isometry3d> CalcDhFramePoses(const std::vector<DhRow>& rows,
                                                 const Eigen::VectorXd& q);
 
 // A chain with exactly the DH kinematics, regrouped so that every joint turns about its own z:
-//   joint 1: X_PJ = Rz(off_1);  joint i > 1: X_PJ = Tz(d_{i-1}) Tx(a_{i-1}) Rx(alpha_{i-1}) Rz(off_i);
-//   X_LnT = Tz(d_n) Tx(a_n) Rx(alpha_n).
+//   joint 1: X_PJ = Rz(off_1);  joint i > 1: X_PJ = Tz(d_{i-1}) Tx(a_{i-1}) Rx(alpha_{i-1})
+//   Rz(off_i); X_LnT = Tz(d_n) Tx(a_n) Rx(alpha_n).
 // Link i's frame is then DH frame i-1 turned by q_i + off_i about z_{i-1} (the URDF's link frames,
 // scripts/make_urdf.py), and X_AT = X_AFn. Joint names joint1..jointn; X_WA = identity.
 KinematicChain MakeChainFromDh(const std::vector<DhRow>& rows,
                                const Eigen::Isometry3d& X_TE = Eigen::Isometry3d::Identity());
 
-// Default EPM mount of urdf/rv6sdl.urdf (joint epm_mount): centre 0.085 m out along the flange axis Tz,
-// Ez = Tx (perpendicular to the flange axis): X_TE = Tz(0.085) Ry(+90 deg).
+// Default EPM mount of urdf/rv6sdl.urdf (joint epm_mount): centre 0.085 m out along the flange axis
+// Tz, Ez = Tx (perpendicular to the flange axis): X_TE = Tz(0.085) Ry(+90 deg).
 Eigen::Isometry3d DefaultEpmMount();
 
 }  // namespace capsim::controller

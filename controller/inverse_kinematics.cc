@@ -1,27 +1,28 @@
-// Damped least-squares IK of the EPM frame with joint limits (Levenberg-Marquardt; Nocedal & Wright,
-// Numerical Optimization, ch. 10; Buss 2009, "Introduction to inverse kinematics with Jacobian
-// transpose, pseudoinverse and damped least squares methods").
+// Damped least-squares IK of the EPM frame with joint limits (Levenberg-Marquardt; Nocedal &
+// Wright, Numerical Optimization, ch. 10; Buss 2009, "Introduction to inverse kinematics with
+// Jacobian transpose, pseudoinverse and damped least squares methods").
 //
 // Residual r(q), m rows, position in metres and angles weighted by the length L (m/rad):
 //   r = [p_t - p_WEo(q);  L * e_theta],
-//   5-DoF: e_theta = angle(Ez, ez_t) * unit(Ez x ez_t), the rotation that turns Ez onto the target axis,
-//          taken in the plane normal to Ez (basis u1, u2): the roll about Ez does not move Ez, so the
-//          two rows are u_k^T (L J_omega), where J_omega is the angular half of CalcEpmJacobian;
+//   5-DoF: e_theta = angle(Ez, ez_t) * unit(Ez x ez_t), the rotation that turns Ez onto the target
+//   axis,
+//          taken in the plane normal to Ez (basis u1, u2): the roll about Ez does not move Ez, so
+//          the two rows are u_k^T (L J_omega), where J_omega is the angular half of
+//          CalcEpmJacobian;
 //   6-DoF: e_theta = log(R_t R_WE^T) (axis * angle), rows L J_omega.
-// A step solves (Jt^T Jt + lambda^2 I) dq = Jt^T r over the joints not held at a bound (a joint at a
-// limit whose step points outward is frozen and the step re-solved), is capped to max_step and
+// A step solves (Jt^T Jt + lambda^2 I) dq = Jt^T r over the joints not held at a bound (a joint at
+// a limit whose step points outward is frozen and the step re-solved), is capped to max_step and
 // clamped into the limits. A step that lowers |r|^2 is accepted and lambda shrinks (Gauss-Newton,
 // quadratic convergence near the solution); otherwise lambda grows (gradient descent, short steps).
 // When lambda exceeds kMaxDamping no step helps any more: a local minimum, reported as stalled.
 #include "controller/inverse_kinematics.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Cholesky>
 
 namespace capsim::controller {
 namespace {
@@ -39,9 +40,9 @@ struct Target {  // validated, normalized
 };
 
 struct Evaluation {
-  Eigen::VectorXd r;   // residual, m
-  Eigen::MatrixXd Jt;  // d(-r)/dq = task Jacobian, m/rad
-  double cost = 0;     // |r|^2, m^2
+  Eigen::VectorXd r;          // residual, m
+  Eigen::MatrixXd Jt;         // d(-r)/dq = task Jacobian, m/rad
+  double cost = 0;            // |r|^2, m^2
   double position_error = 0;  // m
   double angle_error = 0;     // rad
 };
@@ -161,7 +162,8 @@ StartResult SolveFrom(const KinematicChain& chain, const Target& target, const I
       bool changed = false;
       for (int i = 0; i < n; ++i) {
         const RevoluteJoint& j = chain.joints[i];
-        if (!frozen[i] && ((out.q[i] <= j.lower && dq[i] < 0) || (out.q[i] >= j.upper && dq[i] > 0))) {
+        if (!frozen[i] &&
+            ((out.q[i] <= j.lower && dq[i] < 0) || (out.q[i] >= j.upper && dq[i] > 0))) {
           frozen[i] = true;
           changed = true;
         }
@@ -197,7 +199,8 @@ std::string ValidateIkOptions(const IkOptions& o) {
   if (o.max_iterations < 1) return "max_iterations: expected an integer >= 1";
   if (!positive(o.position_tolerance)) return "position_tolerance: expected a finite value > 0 (m)";
   if (!positive(o.angle_tolerance)) return "angle_tolerance: expected a finite value > 0 (rad)";
-  if (!positive(o.orientation_length)) return "orientation_length: expected a finite value > 0 (m/rad)";
+  if (!positive(o.orientation_length))
+    return "orientation_length: expected a finite value > 0 (m/rad)";
   if (!positive(o.initial_damping)) return "initial_damping: expected a finite value > 0 (m)";
   if (!positive(o.max_step)) return "max_step: expected a finite value > 0 (rad)";
   if (o.restarts < 0) return "restarts: expected an integer >= 0";
@@ -206,10 +209,14 @@ std::string ValidateIkOptions(const IkOptions& o) {
 
 const char* ToString(IkStatus status) {
   switch (status) {
-    case IkStatus::kConverged: return "converged";
-    case IkStatus::kMaxIterations: return "max iterations";
-    case IkStatus::kStalled: return "stalled";
-    case IkStatus::kInvalidInput: return "invalid input";
+    case IkStatus::kConverged:
+      return "converged";
+    case IkStatus::kMaxIterations:
+      return "max iterations";
+    case IkStatus::kStalled:
+      return "stalled";
+    case IkStatus::kInvalidInput:
+      return "invalid input";
   }
   return "unknown";
 }
@@ -222,7 +229,8 @@ IkResult SolveEpmIk(const KinematicChain& chain, const EpmTarget& target,
     result.message = std::move(message);
     return result;
   };
-  if (const std::string bad = ValidateIkOptions(options); !bad.empty()) return invalid("IK options: " + bad);
+  if (const std::string bad = ValidateIkOptions(options); !bad.empty())
+    return invalid("IK options: " + bad);
   if (chain.dof() == 0) return invalid("IK: the chain has no joints");
   if (q_seed.size() != chain.dof()) {
     return invalid("IK: seed has " + std::to_string(q_seed.size()) + " joint angles, expected " +
@@ -237,14 +245,16 @@ IkResult SolveEpmIk(const KinematicChain& chain, const EpmTarget& target,
   Target t{target.p_WEo, target.ez_W, target.full_pose, target.R_WE};
   if (!AllFinite(t.p_WEo)) return invalid("IK: target position is not finite");
   if (t.full_pose) {
-    const bool orthonormal = AllFinite(t.R_WE) &&
-                             (t.R_WE.transpose() * t.R_WE - Eigen::Matrix3d::Identity()).norm() < 1e-9 &&
-                             t.R_WE.determinant() > 0;
+    const bool orthonormal =
+        AllFinite(t.R_WE) &&
+        (t.R_WE.transpose() * t.R_WE - Eigen::Matrix3d::Identity()).norm() < 1e-9 &&
+        t.R_WE.determinant() > 0;
     if (!orthonormal) return invalid("IK: target R_WE is not a rotation matrix");
     t.ez_W = t.R_WE.col(2);
   } else {
     const double norm = t.ez_W.norm();
-    if (!(std::isfinite(norm) && norm > 0)) return invalid("IK: target axis ez_W must be finite and nonzero");
+    if (!(std::isfinite(norm) && norm > 0))
+      return invalid("IK: target axis ez_W must be finite and nonzero");
     t.ez_W /= norm;
   }
 

@@ -1,10 +1,10 @@
 // Forward kinematics and the geometric Jacobian of a serial chain of revolute joints.
 //
-// Link i's pose is the product X_WLi = X_WA * prod_{k<=i} X_PJk * Rot(axis_Jk, q_k): the joint frame
-// Jk sits at the fixed transform X_PJk in the parent link, and the child link turns about axis_Jk
-// (expressed in Jk, hence also in the child frame, which equals Jk at q_k = 0).
-// Geometric Jacobian of a point Eo on the last body (Siciliano et al., Robotics, eq. 3.30): for
-// revolute joint k with world axis z_k through the world point p_k,
+// Link i's pose is the product X_WLi = X_WA * prod_{k<=i} X_PJk * Rot(axis_Jk, q_k): the joint
+// frame Jk sits at the fixed transform X_PJk in the parent link, and the child link turns about
+// axis_Jk (expressed in Jk, hence also in the child frame, which equals Jk at q_k = 0). Geometric
+// Jacobian of a point Eo on the last body (Siciliano et al., Robotics, eq. 3.30): for revolute
+// joint k with world axis z_k through the world point p_k,
 //   column k = [ z_k x (p_Eo - p_k) ;  z_k ]   ([v_WEo; omega_WE], both expressed in W).
 // No allocation beyond the returned objects; a q of the wrong size is a caller bug (abort).
 #include "controller/kinematic_chain.h"
@@ -39,7 +39,8 @@ Eigen::Isometry3d CalcLastLinkPose(const KinematicChain& chain, const Eigen::Vec
 
 }  // namespace
 
-std::vector<Eigen::Isometry3d> CalcLinkPoses(const KinematicChain& chain, const Eigen::VectorXd& q) {
+std::vector<Eigen::Isometry3d> CalcLinkPoses(const KinematicChain& chain,
+                                             const Eigen::VectorXd& q) {
   DemandSize(chain, q, "CalcLinkPoses");
   std::vector<Eigen::Isometry3d> X_WL(chain.joints.size());
   Eigen::Isometry3d X_WP = chain.X_WA;

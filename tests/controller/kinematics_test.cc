@@ -1,14 +1,14 @@
 // Kinematics of the RV-6SDL built from robot.md's DH table (Eigen only; the URDF is checked against
 // the same table in tests/sim/chain_loader_test.cc): FK against the plain DH product, the Jacobian
 // against central differences, frame round trips, robot.md's wrist-centre figures, and IK.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "controller/dh_table.h"
 #include "controller/inverse_kinematics.h"
@@ -18,14 +18,16 @@ namespace capsim::controller {
 namespace {
 
 // FK is a product of ~12 rigid transforms of size ~1 m: double roundoff ~1e-15 m; 1e-9 (the issue's
-// figure) leaves six orders of margin for any regrouping error, which would show at the ~0.1 m level.
+// figure) leaves six orders of margin for any regrouping error, which would show at the ~0.1 m
+// level.
 constexpr double kFkTolerance = 1e-9;  // m and rad
 constexpr int kSamples = 1000;
 
 Eigen::VectorXd RandomQ(const KinematicChain& chain, std::mt19937_64& rng) {
   Eigen::VectorXd q(chain.dof());
   for (int i = 0; i < chain.dof(); ++i) {
-    q[i] = std::uniform_real_distribution<double>(chain.joints[i].lower, chain.joints[i].upper)(rng);
+    q[i] =
+        std::uniform_real_distribution<double>(chain.joints[i].lower, chain.joints[i].upper)(rng);
   }
   return q;
 }
@@ -101,17 +103,19 @@ TEST(Kinematics, WristCentreAtZeroMatchesRobotMd) {
   EXPECT_NEAR(p.x(), -0.015, 5e-4);
   EXPECT_NEAR(p.y(), 0.0, 5e-4);
   EXPECT_NEAR(p.z(), 1.155, 5e-4);
-  EXPECT_TRUE(p.isApprox(Eigen::Vector3d(dh[0].a - dh[2].a, 0, dh[0].d + dh[1].a + dh[3].d), 1e-14));
+  EXPECT_TRUE(
+      p.isApprox(Eigen::Vector3d(dh[0].a - dh[2].a, 0, dh[0].d + dh[1].a + dh[3].d), 1e-14));
 }
 
 double HorizontalReach(const KinematicChain& chain, const Eigen::VectorXd& q) {
   return WristCentre(chain, q).head<2>().norm();
 }
 
-// Largest horizontal distance of the wrist centre from the base axis over the joint box: grid search
-// over all joints that move the wrist centre, then a bound-constrained pattern search from the best
-// grid points. Which joints matter is itself checked (q1 turns about the base axis; q4..q6 turn about
-// axes through the wrist centre), so the search is over q2, q3 with the others at random values.
+// Largest horizontal distance of the wrist centre from the base axis over the joint box: grid
+// search over all joints that move the wrist centre, then a bound-constrained pattern search from
+// the best grid points. Which joints matter is itself checked (q1 turns about the base axis; q4..q6
+// turn about axes through the wrist centre), so the search is over q2, q3 with the others at random
+// values.
 TEST(Kinematics, LargestHorizontalWristReachWithinLimitsIs0p9016) {
   const KinematicChain chain = MakeChainFromDh(Rv6sdlDhTable());
   std::mt19937_64 rng(3);
@@ -139,7 +143,8 @@ TEST(Kinematics, LargestHorizontalWristReachWithinLimitsIs0p9016) {
       grid.push_back({reach(q2, q3), Eigen::Vector2d(q2, q3)});
     }
   }
-  std::sort(grid.begin(), grid.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+  std::sort(grid.begin(), grid.end(),
+            [](const auto& x, const auto& y) { return x.first > y.first; });
   double best = 0;
   for (int start = 0; start < 5; ++start) {  // the reach has two mirror-image maxima (front, back)
     Eigen::Vector2d x = grid[start].second;
@@ -148,7 +153,7 @@ TEST(Kinematics, LargestHorizontalWristReachWithinLimitsIs0p9016) {
       for (bool improved = true; improved;) {
         improved = false;
         for (const Eigen::Vector2d& d : {Eigen::Vector2d(step, 0), Eigen::Vector2d(-step, 0),
-                                        Eigen::Vector2d(0, step), Eigen::Vector2d(0, -step)}) {
+                                         Eigen::Vector2d(0, step), Eigen::Vector2d(0, -step)}) {
           const Eigen::Vector2d y(std::min(std::max(x[0] + d[0], j2.lower), j2.upper),
                                   std::min(std::max(x[1] + d[1], j3.lower), j3.upper));
           if (reach(y[0], y[1]) > f) {
@@ -165,10 +170,10 @@ TEST(Kinematics, LargestHorizontalWristReachWithinLimitsIs0p9016) {
   EXPECT_NEAR(best, 0.9016, 5e-5);
 }
 
-// Central differences with h = 1e-6 rad on positions of size ~1 m: truncation h^2 |p'''| / 6 ~ 2e-13,
-// roundoff eps |p| / h ~ 2e-10 m/rad. The angular part is log(R(q+h) R(q-h)^T) / 2h, with the same
-// error budget. 1e-8 m/rad and rad/rad leave a 50x margin; the entries are ~0.1..1.
-constexpr double kFdStep = 1e-6;        // rad
+// Central differences with h = 1e-6 rad on positions of size ~1 m: truncation h^2 |p'''| / 6 ~
+// 2e-13, roundoff eps |p| / h ~ 2e-10 m/rad. The angular part is log(R(q+h) R(q-h)^T) / 2h, with
+// the same error budget. 1e-8 m/rad and rad/rad leave a 50x margin; the entries are ~0.1..1.
+constexpr double kFdStep = 1e-6;  // rad
 constexpr double kJacobianTolerance = 1e-8;
 
 TEST(Kinematics, EpmJacobianMatchesCentralDifferencesOfFk) {
@@ -194,8 +199,8 @@ TEST(Kinematics, EpmJacobianMatchesCentralDifferencesOfFk) {
   }
 }
 
-// A mount with the EPM centre far off the flange axis makes the linear part differ from the flange's
-// by omega x p_TE: the Jacobian is of the EPM centre, not of the flange.
+// A mount with the EPM centre far off the flange axis makes the linear part differ from the
+// flange's by omega x p_TE: the Jacobian is of the EPM centre, not of the flange.
 TEST(Kinematics, EpmJacobianIsOfTheEpmCentreNotTheFlange) {
   KinematicChain chain = MakeChainFromDh(Rv6sdlDhTable());
   chain.X_TE.translation() = Eigen::Vector3d(0.2, -0.1, 0.15);
@@ -204,7 +209,8 @@ TEST(Kinematics, EpmJacobianIsOfTheEpmCentreNotTheFlange) {
   KinematicChain flange_only = chain;
   flange_only.X_TE = Eigen::Isometry3d::Identity();
   const Eigen::MatrixXd J_T = CalcEpmJacobian(flange_only, q);
-  const Eigen::Vector3d p_ToEo_W = CalcEpmPose(chain, q).translation() - CalcFlangePose(chain, q).translation();
+  const Eigen::Vector3d p_ToEo_W =
+      CalcEpmPose(chain, q).translation() - CalcFlangePose(chain, q).translation();
   for (int k = 0; k < 6; ++k) {
     const Eigen::Vector3d w = J.block<3, 1>(3, k);
     EXPECT_TRUE(w.isApprox(J_T.block<3, 1>(3, k), 1e-14));
@@ -222,11 +228,12 @@ void ExpectWithinLimits(const KinematicChain& chain, const Eigen::VectorXd& q) {
   }
 }
 
-// Targets are FK of random joint vectors, so they are reachable within the limits; seeds are independent
-// random joint vectors. One start from a random seed can end in a local minimum against a joint limit,
-// so the claim is: every target converges with the solver's deterministic restarts (the default), and
-// most without. Measured on 1000 targets: 65% from one start, 93% with the limits removed (so the
-// limits make the local minima), all with <= 10 starts; 55% here is 3 standard deviations below 65%.
+// Targets are FK of random joint vectors, so they are reachable within the limits; seeds are
+// independent random joint vectors. One start from a random seed can end in a local minimum against
+// a joint limit, so the claim is: every target converges with the solver's deterministic restarts
+// (the default), and most without. Measured on 1000 targets: 65% from one start, 93% with the
+// limits removed (so the limits make the local minima), all with <= 10 starts; 55% here is 3
+// standard deviations below 65%.
 TEST(InverseKinematics, FiveDofConvergesFromRandomSeedsToRandomReachableTargets) {
   const KinematicChain chain = ArmWithEpm();
   std::mt19937_64 rng(5);
@@ -246,7 +253,8 @@ TEST(InverseKinematics, FiveDofConvergesFromRandomSeedsToRandomReachableTargets)
     // the reported errors are recomputed here from FK, independently of the solver
     const Eigen::Isometry3d X = CalcEpmPose(chain, r.q);
     EXPECT_LT((X.translation() - target.p_WEo).norm(), multi.position_tolerance);
-    EXPECT_LT(std::acos(std::min(1.0, X.linear().col(2).dot(target.ez_W))), 1e-7);  // acos loses half the digits
+    EXPECT_LT(std::acos(std::min(1.0, X.linear().col(2).dot(target.ez_W))),
+              1e-7);  // acos loses half the digits
     EXPECT_LE(r.position_error, multi.position_tolerance);
     EXPECT_LE(r.angle_error, multi.angle_tolerance);
   }
@@ -283,8 +291,8 @@ TEST(InverseKinematics, SeedAtTheSolutionReturnsItImmediately) {
   EXPECT_TRUE(r.q.isApprox(q, 0));
 }
 
-// 3 m from the base is beyond reach (0.9016 m wrist reach + 0.17 m to the EPM centre): the solver must
-// say so, stay within the limits and end pointing at the target, as close as the arm gets.
+// 3 m from the base is beyond reach (0.9016 m wrist reach + 0.17 m to the EPM centre): the solver
+// must say so, stay within the limits and end pointing at the target, as close as the arm gets.
 TEST(InverseKinematics, UnreachableTargetIsReportedNotConverged) {
   const KinematicChain chain = ArmWithEpm();
   const EpmTarget target{Eigen::Vector3d(3.0, 0.0, 0.4), Eigen::Vector3d::UnitX()};
@@ -307,7 +315,8 @@ TEST(InverseKinematics, RejectsBadInputNamingIt) {
     EXPECT_EQ(r.status, IkStatus::kInvalidInput);
     EXPECT_NE(r.message.find(needle), std::string::npos) << r.message;
   };
-  expect_invalid(SolveEpmIk(chain, good, Eigen::VectorXd::Zero(5)), "seed has 5 joint angles, expected 6");
+  expect_invalid(SolveEpmIk(chain, good, Eigen::VectorXd::Zero(5)),
+                 "seed has 5 joint angles, expected 6");
   expect_invalid(SolveEpmIk(chain, {Eigen::Vector3d(NAN, 0, 0), Eigen::Vector3d::UnitX()}, q0),
                  "target position");
   expect_invalid(SolveEpmIk(chain, {good.p_WEo, Eigen::Vector3d::Zero()}, q0), "ez_W");

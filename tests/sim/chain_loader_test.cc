@@ -1,8 +1,8 @@
 // The URDF chain loader: urdf/rv6sdl.urdf against robot.md's DH table (controller/dh_table.h, an
-// independent description of the same arm), frame round trips of the loaded links, and every kind of
-// bad URDF rejected with a message naming the file, the line, the element and what was expected.
-#include "sim/chain_loader/urdf_chain_loader.h"
-
+// independent description of the same arm), frame round trips of the loaded links, and every kind
+// of bad URDF rejected with a message naming the file, the line, the element and what was expected.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -14,11 +14,9 @@
 #include <string>
 #include <vector>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include "controller/dh_table.h"
 #include "controller/kinematic_chain.h"
+#include "sim/chain_loader/urdf_chain_loader.h"
 
 namespace capsim::sim {
 namespace {
@@ -37,7 +35,8 @@ constexpr double kFkTolerance = 1e-9;
 Eigen::VectorXd RandomQ(const controller::KinematicChain& chain, std::mt19937_64& rng) {
   Eigen::VectorXd q(chain.dof());
   for (int i = 0; i < chain.dof(); ++i) {
-    q[i] = std::uniform_real_distribution<double>(chain.joints[i].lower, chain.joints[i].upper)(rng);
+    q[i] =
+        std::uniform_real_distribution<double>(chain.joints[i].lower, chain.joints[i].upper)(rng);
   }
   return q;
 }
@@ -93,8 +92,8 @@ TEST(ChainLoader, Rv6sdlFkMatchesDhTableAt1000RandomConfigurations) {
   EXPECT_LT(worst_r, kFkTolerance);
 }
 
-// The paper's set-up: magnetization perpendicular to the flange axis, the magnet (R 0.0508 m) clear of
-// the flange face.
+// The paper's set-up: magnetization perpendicular to the flange axis, the magnet (R 0.0508 m) clear
+// of the flange face.
 TEST(ChainLoader, DefaultEpmMountIsPerpendicularToTheFlangeAxisAndClearOfIt) {
   const UrdfArm arm = LoadUrdfArm(kArmUrdf);
   const Eigen::Isometry3d& X_TE = arm.chain.X_TE;
@@ -107,12 +106,13 @@ TEST(ChainLoader, DefaultEpmMountIsPerpendicularToTheFlangeAxisAndClearOfIt) {
 TEST(ChainLoader, Rv6sdlWristCentreAtZeroMatchesRobotMd) {
   const UrdfArm arm = LoadUrdfArm(kArmUrdf);
   // robot.md quotes (-0.015, 0, 1.155) m to 1 mm
-  const Eigen::Vector3d p = controller::CalcLinkPoses(arm.chain, Eigen::VectorXd::Zero(6))[4].translation();
+  const Eigen::Vector3d p =
+      controller::CalcLinkPoses(arm.chain, Eigen::VectorXd::Zero(6))[4].translation();
   EXPECT_LT((p - Eigen::Vector3d(-0.015, 0, 1.155)).cwiseAbs().maxCoeff(), 5e-4);
 }
 
-// Links, masses and meshes: an arm of ~58 kg (robot.md) plus the ~6.2 kg magnet on its adapter; every
-// mesh resolved to an absolute existing file with the millimetre scale the URDF declares.
+// Links, masses and meshes: an arm of ~58 kg (robot.md) plus the ~6.2 kg magnet on its adapter;
+// every mesh resolved to an absolute existing file with the millimetre scale the URDF declares.
 TEST(ChainLoader, Rv6sdlLinksCarryMassesAndResolvedMeshes) {
   const UrdfArm arm = LoadUrdfArm(kArmUrdf);
   std::vector<std::string> names;
@@ -132,8 +132,8 @@ TEST(ChainLoader, Rv6sdlLinksCarryMassesAndResolvedMeshes) {
       EXPECT_TRUE(g.scale.isApprox(Eigen::Vector3d::Constant(0.001)));
     }
   }
-  EXPECT_THAT(names, ::testing::ElementsAre("base_link", "link1", "link2", "link3", "link4", "link5",
-                                            "link6", "flange", "epm"));
+  EXPECT_THAT(names, ::testing::ElementsAre("base_link", "link1", "link2", "link3", "link4",
+                                            "link5", "link6", "flange", "epm"));
   EXPECT_NEAR(arm_mass, 58.0, 0.01);
   EXPECT_GT(arm.links.back().mass, 6.2);  // magnet 6.18 kg + adapter
   EXPECT_LT(arm.links.back().mass, 7.5);
@@ -143,12 +143,13 @@ TEST(ChainLoader, Rv6sdlLinksCarryMassesAndResolvedMeshes) {
   EXPECT_EQ(arm.links[6].body, 5);
 }
 
-// Mass properties of a closed triangle mesh of unit density, in its own frame (divergence theorem over
-// origin-apex tetrahedra; Tonon 2004): V, first moment, and the second moment C = int r r^T dV.
+// Mass properties of a closed triangle mesh of unit density, in its own frame (divergence theorem
+// over origin-apex tetrahedra; Tonon 2004): V, first moment, and the second moment C = int r r^T
+// dV.
 struct MeshMass {
-  double volume = 0;                                  // m^3
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero(); // m
-  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  // about the centroid, per unit density, m^5
+  double volume = 0;                                   // m^3
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // m
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();   // about the centroid, per unit density, m^5
 };
 
 MeshMass MassOfObj(const std::string& path, const Eigen::Vector3d& scale) {
@@ -177,7 +178,8 @@ MeshMass MassOfObj(const std::string& path, const Eigen::Vector3d& scale) {
       volume += vt;
       first += vt * (a + b + c) / 4;
       const Eigen::Vector3d sum = a + b + c;
-      C += vt / 20 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + sum * sum.transpose());
+      C += vt / 20 *
+           (a * a.transpose() + b * b.transpose() + c * c.transpose() + sum * sum.transpose());
     }
   }
   MeshMass m;
@@ -189,9 +191,10 @@ MeshMass MassOfObj(const std::string& path, const Eigen::Vector3d& scale) {
 }
 
 // The URDF's masses and inertias are those of the drawn solids (scripts/make_urdf.py integrates the
-// exact cylinders and boxes; here the meshes, independently): one effective density over the arm, the
-// COM and inertia of each link's mesh. The meshes' 48-gons hold 0.29% less area than the circles, so
-// densities agree to 0.3% and inertias to ~0.6% (r^4 terms): 1% and 1.5% tolerances; COMs to 1 mm.
+// exact cylinders and boxes; here the meshes, independently): one effective density over the arm,
+// the COM and inertia of each link's mesh. The meshes' 48-gons hold 0.29% less area than the
+// circles, so densities agree to 0.3% and inertias to ~0.6% (r^4 terms): 1% and 1.5% tolerances;
+// COMs to 1 mm.
 TEST(ChainLoader, Rv6sdlInertialsAreThoseOfTheDrawnMeshes) {
   const UrdfArm arm = LoadUrdfArm(kArmUrdf);
   std::vector<double> density;
@@ -206,14 +209,16 @@ TEST(ChainLoader, Rv6sdlInertialsAreThoseOfTheDrawnMeshes) {
     const Eigen::Matrix3d R = link.X_LCcm.linear().transpose() * g.X_LG.linear();
     const Eigen::Matrix3d I_mesh = link.mass / m.volume * R * m.inertia * R.transpose();
     EXPECT_LT((I_mesh - link.I_Ccm).cwiseAbs().maxCoeff(), 0.015 * link.I_Ccm.cwiseAbs().maxCoeff())
-        << link.name << "\nmesh:\n" << I_mesh << "\nURDF:\n" << link.I_Ccm;
+        << link.name << "\nmesh:\n"
+        << I_mesh << "\nURDF:\n"
+        << link.I_Ccm;
   }
   const double mean = std::accumulate(density.begin(), density.end(), 0.0) / density.size();
   for (double d : density) EXPECT_NEAR(d / mean, 1.0, 0.01);
 }
 
-// CalcUrdfLinkPoses against the chain's own FK, with a moved base and a replaced EPM mount (a scene's):
-// the flange and EPM links must follow T and E, the moving links L1..L6.
+// CalcUrdfLinkPoses against the chain's own FK, with a moved base and a replaced EPM mount (a
+// scene's): the flange and EPM links must follow T and E, the moving links L1..L6.
 TEST(ChainLoader, LinkPosesRoundTripThroughChainFramesWithSceneBaseAndMount) {
   const UrdfArm arm = LoadUrdfArm(kArmUrdf);
   controller::KinematicChain chain = arm.chain;
@@ -235,8 +240,8 @@ TEST(ChainLoader, LinkPosesRoundTripThroughChainFramesWithSceneBaseAndMount) {
   }
 }
 
-// Central differences, h = 1e-6 rad: truncation ~1e-13, roundoff eps |p| / h ~ 2e-10 m/rad; 1e-8 is a
-// 50x margin (same budget as tests/controller/kinematics_test.cc, here on the loaded chain).
+// Central differences, h = 1e-6 rad: truncation ~1e-13, roundoff eps |p| / h ~ 2e-10 m/rad; 1e-8 is
+// a 50x margin (same budget as tests/controller/kinematics_test.cc, here on the loaded chain).
 TEST(ChainLoader, LoadedChainJacobianMatchesCentralDifferences) {
   const UrdfArm arm = LoadUrdfArm(kArmUrdf);
   std::mt19937_64 rng(13);
@@ -265,7 +270,8 @@ struct ArmText {
   std::string limit_of_joint3;  // replaces joint 3's <limit> when set
   std::string mass_of_link2 = "1";
   std::string type_of_joint2 = "revolute";
-  std::string visual_of_link1 = R"(<visual><geometry><box size="0.1 0.1 0.1"/></geometry></visual>)";
+  std::string visual_of_link1 =
+      R"(<visual><geometry><box size="0.1 0.1 0.1"/></geometry></visual>)";
   std::string flange_joint_name = "flange";
 };
 
@@ -273,7 +279,8 @@ std::string MakeUrdf(const ArmText& t) {
   std::string x = "<?xml version=\"1.0\"?>\n<robot name=\"test_arm\">\n";
   auto link = [&](const std::string& name, const std::string& mass, const std::string& extra) {
     x += "  <link name=\"" + name + "\">\n    <inertial><mass value=\"" + mass +
-         "\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial>\n" +
+         "\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" "
+         "izz=\"0.01\"/></inertial>\n" +
          (extra.empty() ? "" : "    " + extra + "\n") + "  </link>\n";
   };
   link("base", "1", "");
@@ -285,13 +292,15 @@ std::string MakeUrdf(const ArmText& t) {
   for (int i = 1; i <= t.revolute; ++i) {
     const std::string type = i == 2 ? t.type_of_joint2 : "revolute";
     const std::string limit = i == 3 && !t.limit_of_joint3.empty() ? t.limit_of_joint3 : t.limit;
-    x += "  <joint name=\"j" + std::to_string(i) + "\" type=\"" + type + "\">\n    <parent link=\"" +
-         (i == 1 ? std::string("base") : "l" + std::to_string(i - 1)) + "\"/><child link=\"l" +
-         std::to_string(i) + "\"/>\n    <origin xyz=\"0 0 0.1\" rpy=\"0.3 0 0\"/><axis xyz=\"0 0 1\"/>\n    " +
-         limit + "\n  </joint>\n";
+    x += "  <joint name=\"j" + std::to_string(i) + "\" type=\"" + type +
+         "\">\n    <parent link=\"" + (i == 1 ? std::string("base") : "l" + std::to_string(i - 1)) +
+         "\"/><child link=\"l" + std::to_string(i) +
+         "\"/>\n    <origin xyz=\"0 0 0.1\" rpy=\"0.3 0 0\"/><axis xyz=\"0 0 1\"/>\n    " + limit +
+         "\n  </joint>\n";
   }
   x += "  <joint name=\"" + t.flange_joint_name + "\" type=\"fixed\"><parent link=\"l" +
-       std::to_string(t.revolute) + "\"/><child link=\"tool\"/><origin xyz=\"0 0 0.05\"/></joint>\n";
+       std::to_string(t.revolute) +
+       "\"/><child link=\"tool\"/><origin xyz=\"0 0 0.05\"/></joint>\n";
   x += "  <joint name=\"epm_mount\" type=\"fixed\"><parent link=\"tool\"/><child link=\"epm\"/>"
        "<origin xyz=\"0 0 0.08\" rpy=\"0 1.5707963267948966 0\"/></joint>\n";
   x += "</robot>\n";
@@ -311,7 +320,8 @@ class BadUrdf : public ::testing::Test {
     return p.string();
   }
   // The message of the UrdfError that loading `path` throws ("" if none).
-  static std::string ErrorOf(const std::string& path, const UrdfLoadOptions& options = UrdfLoadOptions()) {
+  static std::string ErrorOf(const std::string& path,
+                             const UrdfLoadOptions& options = UrdfLoadOptions()) {
     try {
       LoadUrdfArm(path, options);
     } catch (const UrdfError& e) {
@@ -339,22 +349,25 @@ TEST_F(BadUrdf, TheInlineArmItselfLoads) {
 
 TEST_F(BadUrdf, RejectsMissingFileNamingIt) {
   const std::string path = (dir_ / "nope.urdf").string();
-  EXPECT_THAT(ErrorOf(path), ContainsRegex("nope\\.urdf: cannot read the URDF \\(expected an existing"));
+  EXPECT_THAT(ErrorOf(path),
+              ContainsRegex("nope\\.urdf: cannot read the URDF \\(expected an existing"));
 }
 
 TEST_F(BadUrdf, RejectsMalformedXmlNamingLine) {
   std::string text = MakeUrdf(ArmText());
   text.replace(text.find("</robot>"), 8, "</robt>");
   const std::string path = Write("malformed.urdf", text);
-  EXPECT_THAT(ErrorOf(path), ContainsRegex("malformed\\.urdf:[0-9]+: malformed XML \\(column [0-9]+\\): "));
+  EXPECT_THAT(ErrorOf(path),
+              ContainsRegex("malformed\\.urdf:[0-9]+: malformed XML \\(column [0-9]+\\): "));
 }
 
 TEST_F(BadUrdf, RejectsWrongNumberOfRevoluteJoints) {
   ArmText t;
   t.revolute = 5;
   const std::string path = Write("five.urdf", MakeUrdf(t));
-  EXPECT_THAT(ErrorOf(path), ContainsRegex("five\\.urdf: expected 6 revolute joints from 'base' to 'epm', "
-                                           "found 5 \\(j1, j2, j3, j4, j5\\)"));
+  EXPECT_THAT(ErrorOf(path),
+              ContainsRegex("five\\.urdf: expected 6 revolute joints from 'base' to 'epm', "
+                            "found 5 \\(j1, j2, j3, j4, j5\\)"));
   // the count is a parameter
   UrdfLoadOptions five;
   five.revolute_joints = 5;
@@ -365,8 +378,9 @@ TEST_F(BadUrdf, RejectsLowerAboveUpperNamingJointAndLine) {
   ArmText t;
   t.limit_of_joint3 = R"(<limit lower="1.5" upper="1.2" velocity="2" effort="10"/>)";
   const std::string path = Write("flipped.urdf", MakeUrdf(t));
-  EXPECT_THAT(ErrorOf(path), ContainsRegex("flipped\\.urdf:[0-9]+: joint 'j3' <limit>: expected lower <= "
-                                           "upper \\(rad\\), got lower 1\\.5 > upper 1\\.2"));
+  EXPECT_THAT(ErrorOf(path),
+              ContainsRegex("flipped\\.urdf:[0-9]+: joint 'j3' <limit>: expected lower <= "
+                            "upper \\(rad\\), got lower 1\\.5 > upper 1\\.2"));
 }
 
 TEST_F(BadUrdf, RejectsZeroAndNegativeVelocityLimits) {
@@ -374,22 +388,27 @@ TEST_F(BadUrdf, RejectsZeroAndNegativeVelocityLimits) {
     ArmText t;
     t.limit_of_joint3 = "<limit lower=\"-1\" upper=\"1\" velocity=\"" + v + "\" effort=\"10\"/>";
     const std::string path = Write("velocity.urdf", MakeUrdf(t));
-    EXPECT_THAT(ErrorOf(path), ContainsRegex("velocity\\.urdf:[0-9]+: joint 'j3' <limit velocity>: expected a "
-                                             "speed limit > 0 \\(rad/s\\), got " + v));
+    EXPECT_THAT(ErrorOf(path),
+                ContainsRegex("velocity\\.urdf:[0-9]+: joint 'j3' <limit velocity>: expected a "
+                              "speed limit > 0 \\(rad/s\\), got " +
+                              v));
   }
 }
 
 TEST_F(BadUrdf, RejectsMissingMeshNamingLinkAndPath) {
   ArmText t;
-  t.visual_of_link1 = R"(<visual><geometry><mesh filename="meshes/absent.obj" scale="0.001 0.001 0.001"/></geometry></visual>)";
+  t.visual_of_link1 =
+      R"(<visual><geometry><mesh filename="meshes/absent.obj" scale="0.001 0.001 0.001"/></geometry></visual>)";
   const std::string path = Write("mesh.urdf", MakeUrdf(t));
-  EXPECT_THAT(ErrorOf(path), ContainsRegex("mesh\\.urdf:[0-9]+: link 'l1' <visual> mesh 'meshes/absent\\.obj': "
-                                           "expected an existing mesh file, not found at .*/meshes/absent\\.obj"));
+  EXPECT_THAT(ErrorOf(path),
+              ContainsRegex("mesh\\.urdf:[0-9]+: link 'l1' <visual> mesh 'meshes/absent\\.obj': "
+                            "expected an existing mesh file, not found at .*/meshes/absent\\.obj"));
   // present, it is resolved relative to the URDF, not to the working directory
   fs::create_directories(dir_ / "meshes");
   Write("meshes/absent.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   const UrdfArm arm = LoadUrdfArm(path);
-  EXPECT_EQ(arm.links[1].visuals.at(0).mesh, (dir_ / "meshes" / "absent.obj").lexically_normal().string());
+  EXPECT_EQ(arm.links[1].visuals.at(0).mesh,
+            (dir_ / "meshes" / "absent.obj").lexically_normal().string());
   EXPECT_TRUE(arm.links[1].visuals.at(0).scale.isApprox(Eigen::Vector3d::Constant(0.001)));
 }
 
@@ -398,8 +417,10 @@ TEST_F(BadUrdf, RejectsNonPositiveMass) {
     ArmText t;
     t.mass_of_link2 = m;
     const std::string path = Write("mass.urdf", MakeUrdf(t));
-    EXPECT_THAT(ErrorOf(path), ContainsRegex("mass\\.urdf:[0-9]+: link 'l2' <inertial><mass>: expected a "
-                                             "mass > 0 \\(kg\\), got " + m));
+    EXPECT_THAT(ErrorOf(path),
+                ContainsRegex("mass\\.urdf:[0-9]+: link 'l2' <inertial><mass>: expected a "
+                              "mass > 0 \\(kg\\), got " +
+                              m));
   }
 }
 
@@ -407,16 +428,20 @@ TEST_F(BadUrdf, RejectsUnphysicalInertiaZeroAxisAndMissingVelocity) {
   std::string text = MakeUrdf(ArmText());
   // link base: ixx 0.01 -> 0.5 breaks the triangle inequality (0.5 > 0.01 + 0.01)
   text.replace(text.find("ixx=\"0.01\""), 11, "ixx=\"0.5\"");
-  EXPECT_THAT(ErrorOf(Write("inertia.urdf", text)),
-              ContainsRegex("inertia\\.urdf:[0-9]+: link 'base' <inertial><inertia>: expected a physical inertia"));
+  EXPECT_THAT(
+      ErrorOf(Write("inertia.urdf", text)),
+      ContainsRegex(
+          "inertia\\.urdf:[0-9]+: link 'base' <inertial><inertia>: expected a physical inertia"));
   text = MakeUrdf(ArmText());
   text.replace(text.find("<axis xyz=\"0 0 1\"/>"), 20, "<axis xyz=\"0 0 0\"/>");
-  EXPECT_THAT(ErrorOf(Write("axis.urdf", text)),
-              ContainsRegex("axis\\.urdf:[0-9]+: joint 'j1' <axis>: expected a nonzero rotation axis"));
+  EXPECT_THAT(
+      ErrorOf(Write("axis.urdf", text)),
+      ContainsRegex("axis\\.urdf:[0-9]+: joint 'j1' <axis>: expected a nonzero rotation axis"));
   ArmText t;
   t.limit_of_joint3 = R"(<limit lower="-1" upper="1" effort="10"/>)";
   EXPECT_THAT(ErrorOf(Write("novelocity.urdf", MakeUrdf(t))),
-              ContainsRegex("novelocity\\.urdf:[0-9]+: joint 'j3' <limit>: expected a velocity attribute \\(rad/s\\)"));
+              ContainsRegex("novelocity\\.urdf:[0-9]+: joint 'j3' <limit>: expected a velocity "
+                            "attribute \\(rad/s\\)"));
   // what urdfdom rejects by itself is passed on with its reason
   std::string duplicated = MakeUrdf(ArmText());
   duplicated.replace(duplicated.find("<link name=\"l3\">"), 16, "<link name=\"l2\">");
@@ -428,23 +453,27 @@ TEST_F(BadUrdf, RejectsContinuousJointOnTheChain) {
   ArmText t;
   t.type_of_joint2 = "continuous";
   EXPECT_THAT(ErrorOf(Write("continuous.urdf", MakeUrdf(t))),
-              ContainsRegex("continuous\\.urdf:[0-9]+: joint 'j2' \\(type continuous\\): expected revolute"));
+              ContainsRegex(
+                  "continuous\\.urdf:[0-9]+: joint 'j2' \\(type continuous\\): expected revolute"));
 }
 
 TEST_F(BadUrdf, RejectsPrismaticJointOnTheChain) {
   ArmText t;
   t.type_of_joint2 = "prismatic";
   const std::string path = Write("prismatic.urdf", MakeUrdf(t));
-  EXPECT_THAT(ErrorOf(path), ContainsRegex("prismatic\\.urdf:[0-9]+: joint 'j2' \\(type prismatic\\): expected "
-                                           "revolute \\(with limits\\) or fixed"));
+  EXPECT_THAT(ErrorOf(path),
+              ContainsRegex("prismatic\\.urdf:[0-9]+: joint 'j2' \\(type prismatic\\): expected "
+                            "revolute \\(with limits\\) or fixed"));
 }
 
 TEST_F(BadUrdf, RejectsMissingFlangeJointAndMissingTip) {
   ArmText t;
   t.flange_joint_name = "wrist_plate";
   const std::string path = Write("noflange.urdf", MakeUrdf(t));
-  EXPECT_THAT(ErrorOf(path), ContainsRegex("noflange\\.urdf: expected a fixed joint 'flange' \\(the tool "
-                                           "flange\\) between the last revolute joint 'j6' and the tip link 'epm'"));
+  EXPECT_THAT(
+      ErrorOf(path),
+      ContainsRegex("noflange\\.urdf: expected a fixed joint 'flange' \\(the tool "
+                    "flange\\) between the last revolute joint 'j6' and the tip link 'epm'"));
   UrdfLoadOptions tip;
   tip.tip_link = "magnet";
   EXPECT_THAT(ErrorOf(Write("good.urdf", MakeUrdf(ArmText())), tip),

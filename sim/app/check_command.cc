@@ -26,6 +26,17 @@ std::string Vec(const Eigen::Vector3d& v, const char* format = "%.4g") {
   return "(" + Fmt(format, v.x()) + ", " + Fmt(format, v.y()) + ", " + Fmt(format, v.z()) + ")";
 }
 
+// Components below `tiny` are round-off: a q0 written to 9 decimals places the EPM within ~1e-9 m,
+// which leaves ~1e-8 of the force sideways. Print them as 0 so that the summary shows the
+// structure (force straight up, no torque).
+Eigen::Vector3d Clean(const Eigen::Vector3d& v, double tiny) {
+  Eigen::Vector3d out = v;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(out[k]) < tiny) out[k] = 0;
+  }
+  return out;
+}
+
 std::string Pose(const sim::PoseSpec& pose) {
   return Vec(pose.position) + " m, rpy " + Vec(pose.rpy) + " rad";
 }
@@ -124,14 +135,15 @@ std::string Summarize(const sim::Scene& scene) {
   }
   const magnetics::Wrench w = magnetics::CalcWrench(scene.magnetics.model, pair, p, ma_hat, mc_hat);
   const double weight = c.mass * scene.physics.gravity.norm();
-  o << "start      EPM centre " << Vec(X_WE.translation()) << " m, magnetization "
-    << Vec(ma_hat, "%.3f") << "\n";
+  o << "start      EPM centre " << Vec(Clean(X_WE.translation(), 1e-9)) << " m, magnetization "
+    << Vec(Clean(ma_hat, 1e-9), "%.3f") << "\n";
   o << "           capsule magnet " << Vec(p_WCm) << " m, heading " << Vec(mc_hat, "%.3f") << "\n";
   o << "           EPM-capsule distance " << Fmt("%.4f", p.norm()) << " m (horizontal offset "
     << Fmt("%.4f", std::hypot(p.x(), p.y())) << " m, vertical " << Fmt("%.4f", -p.z()) << " m)\n";
-  o << "           magnetic force " << Vec(w.force) << " N, |f| " << Fmt("%.5g", w.force.norm())
+  o << "           magnetic force " << Vec(Clean(w.force, 1e-6 * w.force.norm())) << " N, |f| " << Fmt("%.5g", w.force.norm())
     << " N (" << Fmt("%.3g", weight > 0 ? w.force.norm() / weight : 0) << " x the capsule's weight)\n";
-  o << "           magnetic torque " << Vec(w.torque) << " N m, |tau| " << Fmt("%.4g", w.torque.norm())
+  // torque scale: the force times the capsule's half-length, the torque a misalignment would give
+  o << "           magnetic torque " << Vec(Clean(w.torque, 1e-6 * w.force.norm() * 0.5 * c.length)) << " N m, |tau| " << Fmt("%.4g", w.torque.norm())
     << " N m\n";
   return o.str();
 }

@@ -86,6 +86,7 @@ struct RunSpec {
   double duration = 10;             // simulated time, s
   std::uint64_t seed = 1;
   double log_rate = 100;            // rows per simulated second in log.csv, Hz
+  int trials = 1;                   // closed loop: trials of `capsim run` (seeds seed..seed+trials-1); --trials overrides
 };
 
 // Open-loop motion of the arm (physics-world issue, tests): either joint waypoints or EPM-centre
@@ -139,6 +140,19 @@ struct ExpectBound {
   std::string where;                // "FILE:LINE:COL: expect.KEY" for messages
 };
 
+// Off-screen rendering (render issue; sim/scene_section_render.cc documents the keys).
+struct RenderSpec {
+  enum class View { kOverview, kFollow } view = View::kOverview;
+  bool has_camera = false;          // true: camera_position/target/fov_deg place the camera (view ignored)
+  Eigen::Vector3d camera_position{0.8, -0.8, 0.6};  // m, W
+  Eigen::Vector3d camera_target = Eigen::Vector3d::Zero();  // m, W
+  double fov_deg = 45;              // vertical field of view, degrees
+  double follow_distance = 0.35;    // m, eye to capsule (follow view)
+  int width = 640;                  // pixels, even
+  int height = 480;                 // pixels, even
+  double fps = 30;                  // frames per simulated second
+};
+
 struct Scene {
   std::string file;                 // the YAML it came from (absolute), for messages
   ArmSpec arm;
@@ -157,6 +171,7 @@ struct Scene {
   TrajectorySpec trajectory;
   LocalizationSpec localization;
   std::vector<ExpectBound> expect;
+  RenderSpec render;
 };
 
 }  // namespace capsim::sim

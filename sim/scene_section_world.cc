@@ -77,6 +77,7 @@ void ParseRunSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, 
   r.Read("duration", &run.duration, Range::LeftOpen(0, 1e6));
   r.Read("seed", &run.seed);
   r.Read("log_rate", &run.log_rate, Range::LeftOpen(0, 1e6));
+  r.Read("trials", &run.trials, 1, 10000);
   r.Finish();
   // cross-section: physics is parsed before run
   if (run.duration < scene->physics.dt) {

@@ -20,15 +20,15 @@ struct RunArgs {
   SceneArgs scene;
   std::string out;
   long long seed = -1;  // < 0: the scene's run.seed
-  int trials = 1;
+  int trials = 0;  // 0: the scene's run.trials
 };
 
 void Run(const RunArgs& args) {
   sim::Scene scene = LoadSceneArgs(args.scene);
   if (args.seed >= 0) scene.run.seed = static_cast<std::uint64_t>(args.seed);
-  if (args.trials < 1) throw UsageError("--trials: expected an integer >= 1, got " + std::to_string(args.trials));
+  const int trials = args.trials > 0 ? args.trials : scene.run.trials;
   const bool closed_loop = scene.trajectory.type != sim::TrajectorySpec::Type::kNone;
-  if (!closed_loop && args.trials != 1) {
+  if (!closed_loop && trials != 1) {
     throw UsageError("--trials: expected 1 for a scene without a trajectory (open loop is deterministic)");
   }
   std::unique_ptr<sim::ArmModel> arm;
@@ -40,7 +40,7 @@ void Run(const RunArgs& args) {
     }
     if (closed_loop) {
       if (!arm) throw UsageError(scene.file + ": trajectory: a closed loop needs an arm");
-      RunClosedLoopTrials(scene, *arm, args.out, args.trials);
+      RunClosedLoopTrials(scene, *arm, args.out, trials);
       return;
     }
     sim::RunOptions options;
@@ -64,7 +64,7 @@ CommandRegistration registration([](CLI::App& app) {
   cmd->add_option("--seed", args->seed, "noise seed (default: the scene's run.seed)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--trials", args->trials,
-                  "closed loop: trials with seeds seed..seed+K-1, one subfolder each, pooled summary")
+                  "closed loop: trials with seeds seed..seed+K-1, one subfolder each, pooled summary (default: run.trials)")
       ->check(CLI::PositiveNumber);
   cmd->callback([args] { Run(*args); });
 });

@@ -9,12 +9,12 @@
 #   EPM centre 0.100 m above the capsule (z = 0.120), magnetization horizontal along -x, so the
 #   field below it, in its mid-plane, points along +x: the capsule's heading.
 #
-# This file describes the world, magnets, tether, physics and run. The closed loop comes with the
-# controller issue (issue 5), which adds its own sections here:
+# This file describes the world, magnets, tether, physics and run, then the closed loop (controller
+# issue 5) in the sections at the end:
 #   control:       rate 100 Hz, gains K_p and K_o, task weights W_x favouring heading, damping,
 #                  null-space posture (elbow up, q0 below), trajectory: sine y = 0.055 sin(2 pi (x - 0.2)
 #                  / 0.2) for x in [0.2, 0.6] at z = 0.020, heading tangent to it (up to 60 deg off +x)
-#   localization:  mode truth-plus-noise, noise 0.006 m (the paper's 6 mm standard deviation)
+#   localization:  mode truth-noise, noise 0.006 m (the paper's 6 mm standard deviation)
 #   expect:        the paper's simulated figures as bounds: lateral deviation mean <= 5.0 mm,
 #                  max <= 21.9 mm; heading error mean <= 0.11 rad, max <= 0.48 rad (4 trials)
 # The capsule starts with heading +x, as on the line; the controller turns it onto the path.
@@ -95,6 +95,46 @@ magnetics:
   model: exact-point          # --set magnetics.model=dipole reproduces the paper's Gazebo plug-in
 
 run:
-  duration: 70.0              # s; the controller issue sets the path speed (0.61 m of arc at ~1 cm/s)
+  duration: 65.0              # s: 1 s hold + 61 s of path + 3 s to settle at the end
   seed: 1
   log_rate: 100
+  trials: 4                   # the paper's 4 trials (seeds seed..seed+3); --trials overrides
+
+control:                      # the paper's position + heading controller (sim/scene_section_control.cc)
+  rate: 100                   # Hz: localization, filtering and control, as in the paper
+  # model: absent, so it follows magnetics.model (--set magnetics.model=dipole switches both)
+  k_p: 20                     # N/(m s): f_dot_des = k_p e_p
+  k_o: 0.05                   # N m/s: tau_dot_des = k_o (h_c x h_des)
+  task_weights: {force_rate_scale: 1.0, torque_rate_scale: 0.1, heading_priority: 4}
+  damping: {lambda: 0.05, variable: true, epsilon: 1.0, lambda_max: 0.2}
+  joint_limit_weighting: true
+  joint_limit_margin: 0.01
+  posture: {weights: [1, 1, 1, 1, 1, 1], k_null: 0.2}   # elbow up: q_des = arm.q0
+  filter: {position_time_constant: 0.05, heading_time_constant: 0.05, velocity_time_constant: 0.1}
+  feed_forward_gain: 1.0
+  max_force: 6.0              # N: EPM motions may not raise |f| above it
+  min_coupling_force: 0.05    # N: below it the coupling is lost
+  max_coupling_distance: 0.25 # m
+  failure_time: 1.0           # s a failing status may last before the run stops
+
+trajectory:                   # y = 0.055 sin(2 pi (x - 0.2) / 0.2), x in [0.2, 0.6]: 0.61 m of arc
+  type: sine
+  direction: [1, 0, 0]
+  amplitude: 0.055
+  wavelength: 0.2
+  along_track_length: 0.4
+  speed: 0.01                 # m/s: 61 s of path
+  start_time: 1.0
+  transient: 3.0
+
+localization:
+  mode: truth-noise           # true position + Gaussian noise (the sensors mode: a later issue)
+  noise: 0.006                # m per axis, the paper's 6 mm standard deviation
+
+# Bounds on summary.json (pooled over `capsim run --trials 4`): `capsim run` exits 1 naming each
+# bound that fails. Keys: sim/closed_loop.h SummaryKeys(); each {min: , max: }.
+expect:                       # the paper's simulated figures (Table I)
+  lateral_deviation_mean_mm: {max: 5.0}
+  lateral_deviation_max_mm: {max: 21.9}
+  heading_error_mean_rad: {max: 0.11}
+  heading_error_max_rad: {max: 0.48}

@@ -2,7 +2,8 @@
 capsim_add_library(chain_loader ${CMAKE_CURRENT_SOURCE_DIR}/chain_loader capsim::controller ${urdfdom_TARGETS})
 capsim_add_library(sim ${CMAKE_CURRENT_SOURCE_DIR}
   capsim::chain_loader capsim::tether capsim::controller capsim::magnetics
-  PkgConfig::BULLET yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+  PkgConfig::BULLET yaml-cpp nlohmann_json::nlohmann_json Threads::Threads
+  capsim::render)  # render_frame_builder: state -> render::RenderFrame / Camera
 
 # The CLI: the only place where sim meets render.
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cc)

@@ -1,0 +1,78 @@
+#pragma once
+// Scene state -> render::RenderFrame (render/render_frame.h): what one video frame shows.
+//   items: the arm's URDF visual meshes/shapes at the FK link poses (CalcUrdfLinkPoses, with the
+//          scene's base and EPM mount), the EPM as a cylinder along Ez (when the URDF's EPM link has
+//          no visual), the tether links as capsules along Kx (the collision geometry, so what is
+//          drawn is what collides), the capsule as a capsule along Cz, the floor and barriers as boxes;
+//   overlays: the desired path (scene trajectory, if any), the capsule's trace so far, the EPM
+//          magnetization axis (Ez) arrow, a text line with the time and, if known, the lateral
+//          deviation and heading error.
+// A FrameState is filled either from a live World (FromWorld) or from one log.csv row
+// (FromLogRow: joints, EPM and capsule poses; the log has no tether poses, so a log-only frame
+// draws no tether, see sim/app/render_command.cc for the replay that does).
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "render/camera.h"
+#include "render/render_frame.h"
+#include "sim/chain_loader/urdf_chain_loader.h"
+#include "sim/scene.h"
+#include "sim/world.h"
+
+namespace capsim::sim {
+
+struct FrameState {
+  double t = 0;                                    // s
+  Eigen::VectorXd q;                               // arm joints, rad (empty: no arm drawn)
+  Eigen::Isometry3d X_WE = Eigen::Isometry3d::Identity();  // EPM centre frame
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  // capsule frame (Cz = heading)
+  std::vector<Eigen::Isometry3d> X_WK;             // tether link centre frames (Kx along the tether)
+  std::optional<double> lateral_deviation;         // m, if known (closed loop)
+  std::optional<double> heading_error;             // rad, if known
+};
+
+FrameState FrameStateFromWorld(const World& world);
+
+// Column name (without the " [unit]") -> index, from a log.csv header line.
+using LogColumns = std::map<std::string, int>;
+LogColumns ParseLogHeader(const std::string& header_line);
+// The state in one log.csv row. Throws SceneError naming the missing column.
+FrameState FrameStateFromLogRow(const LogColumns& columns, const std::vector<double>& row,
+                                int dof);
+
+class RenderFrameBuilder {
+ public:
+  // Loads the arm's URDF links (visual geometry) when the scene has an arm. Throws SceneError.
+  explicit RenderFrameBuilder(const Scene& scene);
+
+  // The frame for `state`; appends the capsule position to the trace first (so call once per
+  // frame, in time order).
+  render::RenderFrame Build(const FrameState& state);
+  void ClearTrace() { trace_W_.clear(); }
+
+  // The scene's camera (render.camera if given, else the render.view default) at this state.
+  render::Camera MakeCamera(const FrameState& state) const;
+  render::Camera MakeCamera(const FrameState& state, RenderSpec::View view) const;
+
+  // Box holding the static geometry above the floor, the arm base and the capsule start (m, W).
+  const Eigen::AlignedBox3d& overview_bounds() const { return bounds_W_; }
+  // Number of items Build() draws for the arm links, the tether (per link) and the rest.
+  int arm_item_count() const { return arm_items_; }
+
+ private:
+  Scene scene_;
+  std::unique_ptr<UrdfArm> urdf_;
+  controller::KinematicChain chain_;
+  bool urdf_has_epm_visual_ = false;
+  int arm_items_ = 0;
+  std::vector<Eigen::Vector3d> desired_W_;
+  std::vector<Eigen::Vector3d> trace_W_;
+  Eigen::AlignedBox3d bounds_W_;
+};
+
+}  // namespace capsim::sim

@@ -19,6 +19,7 @@ const std::vector<SceneSection>& SceneSections() {
       {"trajectory", ParseTrajectorySection},  // after control: checks the gains exist
       {"localization", ParseLocalizationSection},
       {"expect", ParseExpectSection},
+      {"render", ParseRenderSection},
   };
   return sections;
 }

@@ -42,5 +42,6 @@ void ParseControlSection(const scene_yaml::SourceInfo& src, const YAML::Node& no
 void ParseTrajectorySection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene);
 void ParseLocalizationSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene);
 void ParseExpectSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene);
+void ParseRenderSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene);
 
 }  // namespace capsim::sim

@@ -11,7 +11,7 @@
 // controller's hooks.
 //
 // plot: from log.csv, with render/run_plots (the project's own rasterizer): DIR/path.png (desired
-// and actual capsule path in the plane, Fig. 6) and, for closed-loop logs, DIR/lateral.png and
+// (open loop: the EPM centre's track) and actual capsule path in the plane, Fig. 6) and, for closed-loop logs, DIR/lateral.png and
 // DIR/heading.png (lateral deviation and heading error over time, Fig. 7).
 #include <cstdio>
 #include <filesystem>
@@ -163,6 +163,8 @@ void Plot(const std::string& dir) {
       lateral.push_back(log.At(i, "lateral_deviation"));
       heading.push_back(log.At(i, "heading_error"));
     } else {
+      // open loop: no desired path; the EPM centre's ground track is what the capsule follows
+      desired.emplace_back(log.At(i, "epm_x"), log.At(i, "epm_y"));
       actual.emplace_back(log.At(i, "capsule_x"), log.At(i, "capsule_y"));
     }
   }

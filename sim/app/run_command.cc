@@ -3,10 +3,12 @@
 // state hash. Bad input: exit code 2, nothing on stdout, no files; a run that fails a state check
 // keeps its log and exits with code 1.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
 #include "sim/app/closed_run.h"
+#include "sim/app/video_recorder.h"
 #include "sim/app/command_registry.h"
 #include "sim/app/scene_options.h"
 #include "sim/run_open_loop.h"
@@ -21,6 +23,7 @@ struct RunArgs {
   std::string out;
   long long seed = -1;  // < 0: the scene's run.seed
   int trials = 0;  // 0: the scene's run.trials
+  VideoRequest video;  // --video: render while running (sim/app/video_recorder.h)
 };
 
 void Run(const RunArgs& args) {
@@ -38,14 +41,42 @@ void Run(const RunArgs& args) {
       arm = std::make_unique<sim::ArmModel>();
       arm->chain = sim::LoadSceneChain(scene);
     }
+    std::unique_ptr<VideoRecorder> recorder;
+    if (!args.video.out_mp4.empty()) {
+      ApplyVideoRequest(args.video, &scene);
+      if (closed_loop && trials != 1) throw UsageError("--video: expected a single trial");
+      // checks ffmpeg, the output path, sizes and meshes before the run starts; the video may go
+      // into the run's own folder, so that is created first (and removed again on bad input)
+      std::error_code ec;
+      const bool created = !args.out.empty() && !std::filesystem::exists(args.out) &&
+                           std::filesystem::create_directories(args.out, ec);
+      try {
+        recorder = std::make_unique<VideoRecorder>(scene, args.video, scene.run.duration,
+                                                   InitialFrameState(scene));
+      } catch (...) {
+        if (created) std::filesystem::remove_all(args.out, ec);
+        throw;
+      }
+    }
     if (closed_loop) {
       if (!arm) throw UsageError(scene.file + ": trajectory: a closed loop needs an arm");
+      recorder.reset();  // closed loop: rendered from its log afterwards
+      WriteRunSource(args.out, args.scene.path, args.scene.sets, args.seed);
       RunClosedLoopTrials(scene, *arm, args.out, trials);
+      if (!args.video.out_mp4.empty()) RenderClosedLoopLog(scene, args.out, args.video);
       return;
     }
     sim::RunOptions options;
     options.out_dir = args.out;
+    if (recorder) {
+      options.after_step = [&recorder](const sim::World& world) {
+        recorder->OnState(sim::FrameStateFromWorld(world));
+        return std::string();
+      };
+    }
+    WriteRunSource(args.out, args.scene.path, args.scene.sets, args.seed);
     summary = sim::RunScene(scene, arm.get(), options);
+    if (recorder) recorder->Finish();
   } catch (const sim::SceneError& e) {
     throw UsageError(e.what());
   }
@@ -66,6 +97,7 @@ CommandRegistration registration([](CLI::App& app) {
   cmd->add_option("--trials", args->trials,
                   "closed loop: trials with seeds seed..seed+K-1, one subfolder each, pooled summary (default: run.trials)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--video", args->video.out_mp4, "render the run to this MP4 while it runs (render: section)");
   cmd->callback([args] { Run(*args); });
 });
 

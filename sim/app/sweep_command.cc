@@ -4,6 +4,7 @@
 // validated before the first run: bad input is one line on stderr, exit code 2, no run folder.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>

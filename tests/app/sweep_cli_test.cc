@@ -183,8 +183,8 @@ TEST(SweepCli, KilledAndResumedEqualsUninterrupted) {
 
 TEST(SweepCli, FailingRunIsRecordedAndTheSweepGoesOn) {
   const std::string a = Temp("fail");
-  // A 1 mm tether with 2 links and 30 cm diameter? No: a combination the loader accepts per value
-  // but whose run stops: a blow-up threshold reached by a near-massless capsule.
+  // A value the loader accepts but whose run stops: a near-massless capsule under the EPM's pull
+  // reaches the world's blow-up speed within the first steps.
   const RunResult r = Capsim({"sweep", Drag(), "--out", a, "--set", "run.duration=0.1", "--set",
                               "capsule.mass=0.012,1e-7", "--jobs", "2"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -241,10 +241,11 @@ TEST(SweepCli, ShardsMergeIntoTheFullSweep) {
   ASSERT_EQ(m.exit_code, 0) << m.err;
   EXPECT_EQ(Comparable(merged), Comparable(full));
   // a missing shard
-  m = Capsim({"sweep", "merge", s0, s2, "--out", Temp("m2")});
+  const std::string m2 = Temp("m2");
+  m = Capsim({"sweep", "merge", s0, s2, "--out", m2});
   EXPECT_EQ(m.exit_code, 2);
   EXPECT_THAT(m.err, HasSubstr("shard 1/3 is missing"));
-  EXPECT_FALSE(fs::exists(Temp("m2")));
+  EXPECT_FALSE(fs::exists(m2));
   // a shard of another sweep (different duration)
   auto args = SweepArgs(other);
   args[5] = "run.duration=0.05";

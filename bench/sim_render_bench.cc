@@ -37,7 +37,7 @@ void BM_SceneFrame(benchmark::State& bench) {
   }
   bench.SetItemsProcessed(bench.iterations());
 }
-BENCHMARK(BM_SceneFrame)->Args({640, 480})->Args({1280, 720})->Iterations(60)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SceneFrame)->Args({640, 480})->Args({1280, 720})->Iterations(60)->UseRealTime()->Unit(benchmark::kMillisecond);  // llvmpipe rasterizes on its own threads: wall time
 
 }  // namespace
 }  // namespace capsim::sim

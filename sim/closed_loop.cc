@@ -211,7 +211,8 @@ ClosedLoopResult RunClosedLoop(const Scene& scene, const ArmModel& arm, const st
   options.extend_summary = [&](nlohmann::json* j) {
     result.samples.simulated_time = (*j)["simulated_time_s"].get<double>();
     result.samples.wall_time = (*j)["wall_time_s"].get<double>();
-    for (auto& [key, value] : MetricsJson(result.samples).items()) (*j)[key] = value;
+    const nlohmann::json metrics = MetricsJson(result.samples);  // kept alive while iterated
+    for (auto it = metrics.begin(); it != metrics.end(); ++it) (*j)[it.key()] = it.value();
     (*j)["seed"] = scene.run.seed;
     (*j)["magnetics_model"] = magnetics::WrenchModelName(scene.magnetics.model);
     (*j)["control_model"] = magnetics::WrenchModelName(scene.control.params.model);

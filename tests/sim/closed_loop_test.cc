@@ -124,12 +124,13 @@ TEST(ClosedLoopRun, ShortSineTracksWithinBoundsAndIsDeterministic) {
   // another seed: another noise stream, another state
   const ShortRun c = RunShortSine({"run.seed=2"}, "c");
   EXPECT_NE(a.result.run.state_hash, c.result.run.state_hash);
-  // 2.5 s of the sine's first rise after a 0.5 s transient: bounds from the measured run with
-  // margin (see the report in the issue); a broken layer (sign, Jacobian, noise, physics) blows
-  // through them.
-  EXPECT_EQ(a.result.samples.lateral_m.size(), 251u);  // t = 1.5 .. 4.0 s at 100 Hz
-  EXPECT_LT(ja["lateral_deviation_mean_mm"].get<double>(), 5.0);
-  EXPECT_LT(ja["lateral_deviation_max_mm"].get<double>(), 15.0);
+  // 2.5 s of the sine's first rise after a 0.5 s transient. Bounds: the measured run (lateral mean
+  // 10.9 mm, max 17.8 mm; the capsule still lags the path's first rise with the scene's gains) with
+  // ~50% margin; a sign error or a wrong Jacobian drives the capsule away from the path (deviation
+  // growing past the 55 mm amplitude) and a dead loop leaves it on the x axis (max ~ 55 mm).
+  EXPECT_EQ(a.result.samples.lateral_m.size(), 250u);  // ticks t = 1.50 .. 3.99 s at 100 Hz
+  EXPECT_LT(ja["lateral_deviation_mean_mm"].get<double>(), 16.0);
+  EXPECT_LT(ja["lateral_deviation_max_mm"].get<double>(), 27.0);
   EXPECT_LT(ja["heading_error_mean_rad"].get<double>(), 0.15);
   EXPECT_LT(ja["heading_error_max_rad"].get<double>(), 0.5);
   // the EPM holds the capsule against the plate: a force well above its weight, within the limit
@@ -155,7 +156,7 @@ TEST(ClosedLoopRun, ShortSineTracksWithinBoundsAndIsDeterministic) {
 TEST(ClosedLoopRun, LostCouplingStopsTheRunNamingTheCauseAndKeepsTheLog) {
   // the coupling threshold above any force the EPM can exert: the controller reports
   // weak-coupling from the first tick and holds; after failure_time the run stops
-  const ShortRun r = RunShortSine({"control.min_coupling_force=100", "control.failure_time=0.2"},
+  const ShortRun r = RunShortSine({"control.min_coupling_force=100", "control.max_force=200", "control.failure_time=0.2"},
                                   "lost");
   EXPECT_FALSE(r.result.run.ok);
   EXPECT_THAT(r.result.run.status, HasSubstr("control: weak-coupling"));

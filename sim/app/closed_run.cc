@@ -89,12 +89,17 @@ void RunClosedLoopTrials(const sim::Scene& scene, const sim::ArmModel& arm, cons
   auto get = [&](const char* key) {
     return summary.contains(key) ? summary[key].get<double>() : std::nan("");
   };
-  std::printf("%d trial(s), %zu samples: lateral deviation %.3f +- %.3f mm, max %.3f mm; "
-              "heading error %.4f +- %.4f rad, max %.4f rad\n",
-              trials, pooled.lateral_m.size(), get("lateral_deviation_mean_mm"),
-              get("lateral_deviation_std_mm"), get("lateral_deviation_max_mm"),
-              get("heading_error_mean_rad"), get("heading_error_std_rad"),
-              get("heading_error_max_rad"));
+  // no samples (a run shorter than the start-up transient): say so rather than print NaN
+  if (pooled.lateral_m.empty()) {
+    std::printf("%d trial(s), 0 samples after the start-up transient: no deviation figures\n", trials);
+  } else {
+    std::printf("%d trial(s), %zu samples: lateral deviation %.3f +- %.3f mm, max %.3f mm; "
+                "heading error %.4f +- %.4f rad, max %.4f rad\n",
+                trials, pooled.lateral_m.size(), get("lateral_deviation_mean_mm"),
+                get("lateral_deviation_std_mm"), get("lateral_deviation_max_mm"),
+                get("heading_error_mean_rad"), get("heading_error_std_rad"),
+                get("heading_error_max_rad"));
+  }
   std::printf("max magnetic force %.4g N, max barrier contact force %.4g N; simulated %.2f s in "
               "%.2f s wall (%.2fx real time)\n",
               pooled.max_magnetic_force, pooled.max_barrier_force, pooled.simulated_time,

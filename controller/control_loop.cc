@@ -27,6 +27,18 @@ std::string Describe(const char* field, const char* expected, double got) {
 
 }  // namespace
 
+const char* FeedForwardSourceName(FeedForwardSource source) {
+  return source == FeedForwardSource::kDesired ? "desired" : "estimate";
+}
+
+bool ParseFeedForwardSource(const char* name, FeedForwardSource* source) {
+  const std::string s(name);
+  if (s == "estimate") *source = FeedForwardSource::kEstimate;
+  else if (s == "desired") *source = FeedForwardSource::kDesired;
+  else return false;
+  return true;
+}
+
 const char* ControlStatusName(ControlStatus status) {
   switch (status) {
     case ControlStatus::kOk: return "ok";
@@ -95,6 +107,14 @@ std::string ValidateControlParams(const ControlParams& p, const KinematicChain& 
   if (const char* e = ValidatePoseFilterParams(p.filter); *e) return std::string("control.") + e;
   if (!(std::isfinite(p.feed_forward_gain) && p.feed_forward_gain >= 0 && p.feed_forward_gain <= 1))
     return Describe("feed_forward_gain", "a value in [0, 1]", p.feed_forward_gain);
+  if (p.feed_forward_source != FeedForwardSource::kEstimate &&
+      p.feed_forward_source != FeedForwardSource::kDesired) {
+    return "control.feed_forward_source: expected estimate or desired";
+  }
+  if (!(std::isfinite(p.k_n) && p.k_n >= 0))
+    return Describe("k_n", "a finite rate >= 0 1/s", p.k_n);
+  if (std::isinf(p.normal_force_target))
+    return Describe("normal_force_target", "a finite force in N (or absent)", p.normal_force_target);
   if (!(std::isfinite(p.singular_ratio) && p.singular_ratio > 0 && p.singular_ratio < 1))
     return Describe("singular_ratio", "a value in (0, 1)", p.singular_ratio);
   if (!(std::isfinite(p.min_coupling_force) && p.min_coupling_force >= 0))
@@ -155,6 +175,7 @@ void ControlLoop::Reset() {
   filter_.Reset();
   limit_weights_.Reset();
   has_q_cmd_ = false;
+  has_f_n_target_ = false;
 }
 
 const ControlOutput& ControlLoop::Hold(ControlStatus status, const char* message) {
@@ -211,6 +232,12 @@ const ControlOutput& ControlLoop::Step(const PoseMeasurement& pose, const Eigen:
   out_.e_o = f.h.cross(h_des);
   out_.w_dot_des.head<3>() = params_.k_p * out_.e_p;
   out_.w_dot_des.tail<3>() = params_.k_o * out_.e_o;
+  if (!has_f_n_target_) {
+    f_n_target_ = std::isnan(params_.normal_force_target) ? w.force.z() : params_.normal_force_target;
+    has_f_n_target_ = true;
+  }
+  out_.normal_force_target = f_n_target_;
+  if (params_.k_n > 0) out_.w_dot_des(2) += params_.k_n * (f_n_target_ - w.force.z());
 
   out_.force_limited = force_norm >= params_.max_force;
   const Eigen::Vector3d f_hat = force_norm > 0 ? Eigen::Vector3d(w.force / force_norm)
@@ -222,7 +249,12 @@ const ControlOutput& ControlLoop::Step(const PoseMeasurement& pose, const Eigen:
 
   // feed-forward of the capsule's own motion, eq. (22)
   const Vector6d capsule_rate = CalcCapsuleMotionWrenchRate(J_F, f.p_dot, f.h_dot);
-  out_.x_dot = out_.w_dot_des - params_.feed_forward_gain * capsule_rate;
+  if (params_.feed_forward_source == FeedForwardSource::kDesired) {
+    const Vector6d path_rate = CalcCapsuleMotionWrenchRate(J_F, desired.p_des_dot, desired.h_des_dot);
+    out_.x_dot = out_.w_dot_des - params_.feed_forward_gain * path_rate;
+  } else {
+    out_.x_dot = out_.w_dot_des - params_.feed_forward_gain * capsule_rate;
+  }
 
   CalcActuatorJacobian(J_R_, ma_hat, J_A_);
   CalcForceActuatorJacobian(J_F, J_A_, J_FA_);

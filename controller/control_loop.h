@@ -3,7 +3,8 @@
 // reference/controller.md, stepped at the control rate (100 Hz by default):
 //   e_p = p_des - p_c (world-z part zeroed),  e_o = h_c x h_des
 //   w_dot_des = [k_p e_p; k_o e_o]                                            (eq. 19)
-//   x_dot = w_dot_des - J_F [p_c_dot; 0; h_c_dot]        (capsule-motion feed-forward, eq. 22)
+//   w_dot_des_z += k_n (f_n_target - f_z)                 (normal-force hold, see below)
+//   x_dot = w_dot_des - J_F [v; 0; h_dot]                 (motion feed-forward, eq. 22)
 //   q_dot = J_FA^# x_dot + (I - J_FA^+ J_FA) k_null W_J (q_des - q)          (eqs. 25-28)
 // with J_FA^# the weighted damped inverse (task weights W_x, Chan-Dubey joint weights W_q), then
 // a force limit (EPM motion may not raise |f| above max_force), a uniform scale to the joint
@@ -11,6 +12,16 @@
 // to the joint limits. Inputs: the capsule pose estimate (low-pass filtered here) and the
 // measured joint angles; output: joint targets for the servo, with a status.
 // Parameters are validated once at construction; Step never throws and never allocates.
+//
+// Normal-force hold (an addition to the paper): eq. (19) zeroes the barrier-normal (world z) part
+// of e_p, so the commanded rate of f_z is zero, but nothing corrects f_z once the linearized,
+// damped steps let it drift: in the sine experiment the EPM sank 3 cm in 10 s, the attraction grew
+// from 3 N to 20 N and friction with it. With k_n > 0 the f_z row regulates the predicted normal
+// force to f_n_target (N; NaN: the value at the first step) at the rate k_n (1/s).
+// Feed-forward source (eq. 22): the paper uses the capsule's estimated rates; with 6 mm position
+// noise at 100 Hz that estimate is mostly noise, so the desired path's rates (exact, noise-free)
+// may be fed forward instead: the EPM moves along with where the capsule should be.
+#include <limits>
 #include <string>
 
 #include <Eigen/Core>
@@ -56,6 +67,14 @@ inline Vector6d MakeTaskWeights(double force_rate_scale, double torque_rate_scal
   return w_x;
 }
 
+enum class FeedForwardSource {
+  kEstimate,  // the filtered estimate's p_c_dot, h_c_dot (the paper)
+  kDesired,   // the trajectory's p_des_dot, h_des_dot
+};
+const char* FeedForwardSourceName(FeedForwardSource source);
+// false if name is neither "estimate" nor "desired"
+bool ParseFeedForwardSource(const char* name, FeedForwardSource* source);
+
 struct ControlParams {
   double rate = 100;                                        // control rate, Hz, > 0
   magnetics::WrenchModel model = magnetics::WrenchModel::kDipole;  // kDipole or kExactPoint
@@ -72,6 +91,9 @@ struct ControlParams {
   PostureTask posture;                // null-space posture task; vectors may be empty if k_null = 0
   PoseFilterParams filter;            // low-pass filter on the pose feedback
   double feed_forward_gain = 1;       // scale of the capsule-motion term, [0, 1]
+  FeedForwardSource feed_forward_source = FeedForwardSource::kEstimate;
+  double k_n = 0;                     // normal-force hold rate, 1/s, >= 0 (0: the paper's f_z_dot = 0)
+  double normal_force_target = std::numeric_limits<double>::quiet_NaN();  // N; NaN: first step's f_z
   double singular_ratio = 1e-4;       // (0, 1): threshold on s_task_min / s_max of weighted J_FA
   double min_coupling_force = 0;      // N, >= 0
   double max_coupling_distance = 1e300;  // |p_c - p_a| limit, m, > 0
@@ -103,6 +125,7 @@ struct ControlOutput {
   Eigen::Vector3d e_p = Eigen::Vector3d::Zero();  // m, W
   Eigen::Vector3d e_o = Eigen::Vector3d::Zero();  // h_c x h_des
   Vector6d w_dot_des = Vector6d::Zero();          // commanded wrench rate [N/s; N m/s]
+  double normal_force_target = 0;                 // N, the f_z the hold regulates to (k_n > 0)
   Vector6d x_dot = Vector6d::Zero();              // task given to the inverse (after feed-forward)
   Vector6d w_dot_pred = Vector6d::Zero();         // J_FA q_dot + J_F [p_c_dot; 0; h_c_dot]
   double sigma_max = 0;                           // singular values of the weighted J_FA
@@ -142,6 +165,8 @@ class ControlLoop {
   // limits of q_cmd (margin applied) and speed limits
   Eigen::VectorXd q_min_, q_max_, weight_lower_, weight_upper_, speed_limit_;
   bool has_q_cmd_ = false;
+  double f_n_target_ = 0;  // normal-force target in use (captured at the first step if NaN)
+  bool has_f_n_target_ = false;
 
   PoseFilter filter_;
   JointLimitWeights limit_weights_;

@@ -33,6 +33,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "controller/control_node.h"
 #include "sim/run_open_loop.h"
 #include "sim/scene.h"
 #include "sim/world.h"
@@ -74,6 +75,17 @@ nlohmann::json MetricsJson(const ClosedLoopSamples& samples);
 // missing from the summary (e.g. no samples) fails too.
 std::vector<std::string> CheckExpect(const Scene& scene, const nlohmann::json& summary);
 
+// The controller side of the loop, called once per control period with what the capsule side
+// delivered and the measured joints; returns the controller's output (joint targets, status and
+// the diagnostics the log records). In process by default (controller::ControlNode, below); the
+// hardware path (capsim serve) puts a network peer, capsim-control, behind the same call.
+class ControllerEndpoint {
+ public:
+  virtual ~ControllerEndpoint() = default;
+  virtual const controller::ControlOutput& Tick(const controller::CapsuleMessage& message,
+                                                const Eigen::VectorXd& q_meas) = 0;
+};
+
 struct ClosedLoopResult {
   RunSummary run;
   ClosedLoopSamples samples;
@@ -81,9 +93,13 @@ struct ClosedLoopResult {
 
 // Runs the scene's closed loop (scene.trajectory set) with noise seeded by scene.run.seed; writes
 // out_dir/log.csv and summary.json (with the metrics) unless out_dir is empty. progress, if set,
-// gets the fraction of the simulated duration done, every 1% of it. Throws SceneError on a scene
-// without a trajectory or one the controller rejects.
+// gets the fraction of the simulated duration done, every 1% of it. on_step, if set, sees the world
+// after every physics step (videos, extra probes); it must not change the world. Throws SceneError
+// on a scene without a trajectory or one the controller rejects. endpoint: the controller side
+// (nullptr: in process, sim/scene_control_node.h).
 ClosedLoopResult RunClosedLoop(const Scene& scene, const ArmModel& arm, const std::string& out_dir,
-                               const std::function<void(double)>& progress = {});
+                               const std::function<void(double)>& progress = {},
+                               const std::function<void(const World&)>& on_step = {},
+                               ControllerEndpoint* endpoint = nullptr);
 
 }  // namespace capsim::sim

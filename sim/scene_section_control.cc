@@ -1,4 +1,4 @@
-// Scene sections `control` (controller::ControlParams) and `localization` (pose feedback).
+// Scene section `control` (controller::ControlParams); `localization` is in scene_section_localization.cc.
 //   control:
 //     rate: 100                 # Hz, control, filtering and localization rate
 //     model: dipole             # dipole | exact-point: the controller's wrench model and J_F
@@ -14,14 +14,14 @@
 //     posture: {q_des: [..], weights: [..], k_null: 1}   # null-space task; q_des absent: arm.q0
 //     filter: {position_time_constant: 0.05, heading_time_constant: 0.02, velocity_time_constant: 0.2}
 //     feed_forward_gain: 1          # [0, 1]
+//     feed_forward_source: estimate # estimate (the paper: filtered capsule rates) | desired (path rates)
+//     normal_force: {gain: 2, target: 3}   # f_z hold: rate 1/s (0: off, the paper), target N
+//                                   # (absent: the force at the first control step)
 //     max_force: 5                  # N: the EPM motion may not raise |f| above it
 //     min_coupling_force: 0.02      # N: below it the coupling counts as lost (hold)
 //     max_coupling_distance: 0.2    # m: |p_c - p_a| above it counts as lost (hold)
 //     singular_ratio: 1e-4
 //     failure_time: 1.0             # s a failing status may last before the run stops
-//   localization:
-//     mode: truth-noise             # true capsule position + Gaussian noise (sensors: a later issue)
-//     noise: 0.006                  # m, standard deviation per axis (the paper's 6 mm)
 // Gains of the wrong sign or zero are rejected here; the whole parameter set is checked against
 // the arm and magnets with controller::ValidateControlParams, blaming the key it names.
 #include <string>
@@ -43,6 +43,7 @@ YAML::Node BlameNode(MapReader& r, const std::string& message, std::string* key)
   const std::size_t end = message.find_first_of(".[: ", prefix.size());
   *key = message.substr(prefix.size(), end - prefix.size());
   if (*key == "w_x") *key = "task_weights";
+  if (*key == "k_n" || *key == "normal_force_target") *key = "normal_force";
   if (*key == "filter" || *key == "damping" || *key == "posture" || *key == "task_weights" ||
       r.node()[*key].IsDefined()) {
     return r.At(*key);
@@ -122,6 +123,17 @@ void ParseControlSection(const scene_yaml::SourceInfo& src, const YAML::Node& no
     f.Finish();
   }
   r.Read("feed_forward_gain", &p.feed_forward_gain, Range::Closed(0, 1));
+  std::string ff_source;
+  if (r.Read("feed_forward_source", &ff_source) &&
+      !controller::ParseFeedForwardSource(ff_source.c_str(), &p.feed_forward_source)) {
+    r.Fail("feed_forward_source", "expected estimate or desired, got '" + ff_source + "'");
+  }
+  {
+    MapReader nf = r.Map("normal_force");
+    nf.Read("gain", &p.k_n, Range::NonNegative());
+    nf.Read("target", &p.normal_force_target, Range::Any());
+    nf.Finish();
+  }
   r.Read("max_force", &p.max_force, Range::Positive());
   r.Read("min_coupling_force", &p.min_coupling_force, Range::NonNegative());
   r.Read("max_coupling_distance", &p.max_coupling_distance, Range::Positive());
@@ -141,21 +153,6 @@ void ParseControlSection(const scene_yaml::SourceInfo& src, const YAML::Node& no
     const YAML::Node at = BlameNode(r, why, &key);
     src.Fail(at, "", why);
   }
-}
-
-void ParseLocalizationSection(const scene_yaml::SourceInfo& src, const YAML::Node& node,
-                              Scene* scene) {
-  LocalizationSpec& loc = scene->localization;
-  loc = LocalizationSpec{};
-  MapReader r(src, node, "localization");
-  if (r.Read("mode", &loc.mode) && loc.mode != "truth-noise") {
-    r.Fail("mode", loc.mode == "sensors"
-                       ? "the sensors mode (magnetic + inertial localization) is not available "
-                         "yet; expected truth-noise"
-                       : "expected truth-noise, got '" + loc.mode + "'");
-  }
-  r.Read("noise", &loc.noise, Range::Closed(0, 1));
-  r.Finish();
 }
 
 }  // namespace capsim::sim

@@ -1,0 +1,147 @@
+// The two additions to the paper's loop (controller/control_loop.h): the normal-force hold on the
+// f_z row and the desired-path feed-forward. Each is checked against its defining formula and for
+// the effect it exists for, at the paper-like nominal pose (controller_test_util.h).
+#include <cmath>
+#include <limits>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "controller/actuator_jacobian.h"
+#include "controller/control_loop.h"
+#include "controller_test_util.h"
+
+namespace capsim::controller {
+namespace {
+
+using magnetics::WrenchModel;
+using ::testing::HasSubstr;
+
+ControlParams Params(WrenchModel model) {
+  ControlParams p;
+  p.model = model;
+  p.k_p = 20;
+  p.k_o = 0.05;
+  p.w_x << 1, 1, 1, 100, 100, 100;
+  p.damping.lambda = 0.05;
+  p.max_joint_speed = Eigen::VectorXd::Constant(6, 0.5);
+  return p;
+}
+
+PoseMeasurement Pose(double t, const Eigen::Vector3d& p, const Eigen::Vector3d& h) {
+  PoseMeasurement m;
+  m.time = t;
+  m.p_c = p;
+  m.h_c = h;
+  return m;
+}
+
+TrajectorySample AtRest(const Eigen::Vector3d& p, const Eigen::Vector3d& h) {
+  TrajectorySample s;
+  s.p_des = p;
+  s.h_des = h;
+  return s;
+}
+
+class ControlLoopExtensions : public ::testing::TestWithParam<WrenchModel> {
+ protected:
+  test::NominalPose nominal_ = test::MakeNominalPose();
+};
+
+// k_n = 0 is the paper: the f_z row asks for no change. With k_n > 0 it asks for
+// k_n (target - f_z) exactly, and the arm's step moves f_z toward the target (a target 0.5 N
+// above and below the present force: the predicted f_z rate has the sign of the difference).
+TEST_P(ControlLoopExtensions, NormalForceHoldRegulatesFzTowardTarget) {
+  const TrajectorySample here = AtRest(nominal_.p_c, nominal_.h_c);
+  {
+    ControlLoop loop(Params(GetParam()), nominal_.chain, magnetics::MagnetPair());
+    const ControlOutput& out = loop.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q, here);
+    ASSERT_EQ(out.status, ControlStatus::kOk) << out.message;
+    EXPECT_EQ(out.w_dot_des(2), 0.0);
+  }
+  for (double delta : {0.5, -0.5}) {
+    ControlParams p = Params(GetParam());
+    p.k_n = 2;
+    ControlLoop probe(Params(GetParam()), nominal_.chain, magnetics::MagnetPair());
+    const double f_z = probe.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q, here).wrench.force.z();
+    p.normal_force_target = f_z + delta;
+    ControlLoop loop(p, nominal_.chain, magnetics::MagnetPair());
+    const ControlOutput& out = loop.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q, here);
+    ASSERT_EQ(out.status, ControlStatus::kOk) << out.message;
+    // same pose, same model: the formula to rounding (1e-12 of the 1 N/s command)
+    EXPECT_NEAR(out.w_dot_des(2), 2 * delta, 1e-12);
+    EXPECT_EQ(out.normal_force_target, f_z + delta);
+    EXPECT_GT(out.w_dot_pred(2) * delta, 0.0) << "delta " << delta;
+  }
+}
+
+// NaN target: the force at the first step is held, and a later drift of f_z (the capsule 2 mm
+// lower, so the attraction is weaker) is commanded back.
+TEST_P(ControlLoopExtensions, NormalForceHoldCapturesFirstForce) {
+  ControlParams p = Params(GetParam());
+  p.k_n = 1;
+  ControlLoop loop(p, nominal_.chain, magnetics::MagnetPair());
+  const TrajectorySample here = AtRest(nominal_.p_c, nominal_.h_c);
+  const ControlOutput& first = loop.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q, here);
+  ASSERT_EQ(first.status, ControlStatus::kOk) << first.message;
+  const double f0 = first.wrench.force.z();
+  EXPECT_EQ(first.normal_force_target, f0);
+  EXPECT_NEAR(first.w_dot_des(2), 0.0, 1e-15);
+  const Eigen::Vector3d lower = nominal_.p_c - Eigen::Vector3d(0, 0, 0.002);
+  const ControlOutput& later = loop.Step(Pose(0.01, lower, nominal_.h_c), nominal_.q,
+                                         AtRest(lower, nominal_.h_c));
+  EXPECT_EQ(later.normal_force_target, f0);
+  EXPECT_NEAR(later.w_dot_des(2), f0 - later.wrench.force.z(), 1e-12);
+  EXPECT_GT(later.w_dot_des(2) * (f0 - later.wrench.force.z()), 0.0);
+}
+
+// Desired-path feed-forward: x_dot = w_dot_des - J_F [p_des_dot; 0; h_des_dot], independent of the
+// estimated rates; the estimate source is the paper's and ignores the path rates.
+TEST_P(ControlLoopExtensions, FeedForwardSourceSelectsWhichRatesAreFed) {
+  TrajectorySample moving = AtRest(nominal_.p_c, nominal_.h_c);
+  moving.p_des_dot = Eigen::Vector3d(0.01, 0.004, 0);
+  moving.h_des_dot = Eigen::Vector3d(0, 0.05, 0).cross(nominal_.h_c);
+  for (FeedForwardSource source : {FeedForwardSource::kEstimate, FeedForwardSource::kDesired}) {
+    ControlParams p = Params(GetParam());
+    p.feed_forward_source = source;
+    ControlLoop loop(p, nominal_.chain, magnetics::MagnetPair());
+    const ControlOutput& out = loop.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q, moving);
+    ASSERT_EQ(out.status, ControlStatus::kOk) << out.message;
+    magnetics::MagnetPair magnets;
+    magnetics::Wrench w;
+    magnetics::WrenchJacobian J_F;
+    const Eigen::Isometry3d X_WE = CalcEpmPose(nominal_.chain, nominal_.q);
+    ASSERT_TRUE(magnetics::CalcWrenchAndJacobian(GetParam(), magnets,
+                                                 nominal_.p_c - X_WE.translation(),
+                                                 X_WE.linear().col(2), nominal_.h_c, &w, &J_F));
+    // first step: the filter's rate estimates are zero, so the estimate source feeds nothing
+    const Vector6d fed = source == FeedForwardSource::kDesired
+                             ? CalcCapsuleMotionWrenchRate(J_F, moving.p_des_dot, moving.h_des_dot)
+                             : Vector6d::Zero();
+    EXPECT_LT((out.x_dot - (out.w_dot_des - fed)).norm(), 1e-12 * (1 + fed.norm()));
+    if (source == FeedForwardSource::kDesired) EXPECT_GT(fed.norm(), 0.0);
+  }
+  FeedForwardSource parsed;
+  EXPECT_TRUE(ParseFeedForwardSource("desired", &parsed));
+  EXPECT_EQ(parsed, FeedForwardSource::kDesired);
+  EXPECT_FALSE(ParseFeedForwardSource("path", &parsed));
+}
+
+INSTANTIATE_TEST_SUITE_P(BothModels, ControlLoopExtensions,
+                         ::testing::Values(WrenchModel::kDipole, WrenchModel::kExactPoint));
+
+TEST(ControlLoopExtensionsValidation, RejectsBadNormalForceParameters) {
+  const KinematicChain chain = test::MakeTestArm();
+  ControlParams p = Params(WrenchModel::kDipole);
+  p.k_n = -1;
+  EXPECT_THAT(ValidateControlParams(p, chain, magnetics::MagnetPair()), HasSubstr("control.k_n"));
+  p.k_n = 1;
+  p.normal_force_target = std::numeric_limits<double>::infinity();
+  EXPECT_THAT(ValidateControlParams(p, chain, magnetics::MagnetPair()),
+              HasSubstr("control.normal_force_target"));
+  p.normal_force_target = 2.5;
+  EXPECT_EQ(ValidateControlParams(p, chain, magnetics::MagnetPair()), "");
+}
+
+}  // namespace
+}  // namespace capsim::controller

@@ -9,7 +9,7 @@
 #include <filesystem>
 
 #include "render/renderer.h"
-#include "sim/render_frame_builder.h"
+#include "sim/sim_render/render_frame_builder.h"
 #include "sim/scene_chain.h"
 #include "sim/scene_loader.h"
 #include "sim/world.h"

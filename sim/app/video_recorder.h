@@ -10,7 +10,7 @@
 #include "render/frame_clock.h"
 #include "render/renderer.h"
 #include "render/video_writer.h"
-#include "sim/render_frame_builder.h"
+#include "sim/sim_render/render_frame_builder.h"
 #include "sim/scene.h"
 
 namespace capsim::app {

@@ -1,5 +1,5 @@
 // Scene state -> RenderFrame (see render_frame_builder.h).
-#include "sim/render_frame_builder.h"
+#include "sim/sim_render/render_frame_builder.h"
 
 #include <cmath>
 #include <cstdio>

@@ -5,7 +5,7 @@
 
 #include <sstream>
 
-#include "sim/render_frame_builder.h"
+#include "sim/sim_render/render_frame_builder.h"
 #include "sim/scene_chain.h"
 #include "sim/scene_loader.h"
 #include "sim/world.h"

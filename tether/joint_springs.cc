@@ -75,6 +75,28 @@ void JointSprings::ApplyExplicitTorques() {
   }
 }
 
+void JointSprings::ApplyImplicitStep(double h) {
+  if (mode_ != SpringMode::kImplicit || !(h > 0)) return;
+  const int ndof = 6 + m_bodyA->getNumDofs();
+  tau_.assign(ndof, 0);
+  dv_.assign(ndof, 0);
+  armature_.assign(m_bodyA->getNumLinks(), Eigen::Matrix3d::Zero());
+  const btScalar* velocity = m_bodyA->getVelocityVector();  // v_free
+  for (const ElasticJoint& j : joints_) {
+    const int offset = 6 + m_bodyA->getLink(j.link).m_dofOffset;
+    const Eigen::Vector3d theta = JointRotationVector(m_bodyA->getJointPosMultiDof(j.link));
+    const Eigen::Matrix3d J = InverseRightJacobian(theta);
+    const Eigen::Vector3d omega(velocity[offset], velocity[offset + 1], velocity[offset + 2]);
+    const Eigen::Vector3d ch = j.damping + h * j.stiffness;  // C + h K per axis
+    const Eigen::Vector3d tau =
+        -J.transpose() * (j.stiffness.cwiseProduct(theta) + ch.cwiseProduct(J * omega));
+    armature_[j.link] = h * J.transpose() * ch.asDiagonal() * J;
+    for (int k = 0; k < 3; ++k) tau_[offset + k] = h * tau[k];
+  }
+  solver_.Solve(*m_bodyA, armature_, tau_.data(), dv_.data());
+  m_bodyA->applyDeltaVeeMultiDof(dv_.data(), 1);
+}
+
 double JointSprings::ElasticEnergy() const {
   double energy = 0;
   for (const ElasticJoint& j : joints_) {
@@ -87,7 +109,7 @@ double JointSprings::ElasticEnergy() const {
 void JointSprings::createConstraintRows(btMultiBodyConstraintArray& rows,
                                         btMultiBodyJacobianData& data,
                                         const btContactSolverInfo& info) {
-  if (mode_ != SpringMode::kImplicit) return;
+  if (mode_ != SpringMode::kImplicitRows) return;
   const double h = info.m_timeStep;
   const int ndof = 6 + m_bodyA->getNumDofs();
   if (static_cast<int>(jacobian_.size()) != ndof) jacobian_.assign(ndof, 0);

@@ -1,6 +1,7 @@
 #pragma once
 // Elastic spherical joints of a btMultiBody: per-axis spring-damper moments on a set of spherical
-// joints, as implicit constraint rows (default) or explicit joint torques.
+// joints, integrated by backward Euler in the articulated-body pass (default), as implicit
+// constraint rows, or as explicit joint torques.
 //
 // Joint coordinates (Bullet 3.24, checked in tests/tether/joint_springs_test.cc): a spherical joint
 // stores the rotation R(q) of the child relative to its rest frame, and its velocity dofs are the
@@ -11,7 +12,19 @@
 // The exact generalized moment is tau = -Jr^-T (K theta + C theta'); it reduces to -K theta for an
 // isotropic K because Jr^-T theta = theta, but the torsion and bending stiffnesses differ.
 //
-// Implicit rows (backward Euler on the elastic coordinate, one row per axis r, row velocity
+// Implicit, articulated (the default; backward Euler, linearized): with theta' = J omega, J = Jr^-1,
+// the moment at the end of the step is tau(v+) = -J^T (K (theta + h J v+) + C J v+). After Bullet's
+// unconstrained velocity update v_free = v + h M^-1 f (gravity, magnet, Coriolis), the spring's
+// velocity change dv solves
+//   (M + h H) dv = h tau(v_free),   H = J^T (C + h K) J   (one 3x3 block per joint),
+// i.e. M (v+ - v) = h (f + tau(v+)) exactly for the linearized spring. M + h H is the mass matrix
+// with a joint "armature" h H, so the articulated-body algorithm solves it in O(links)
+// (tether/articulated_solve.h), once per step, with no iteration and no solver rows; the contact
+// rows then see v_free + dv. Unconditionally stable for any K, C >= 0; its statics are exact
+// (at rest tau = -J^T K theta balances the loads). Needs the world to call ApplyImplicitStep
+// between the unconstrained update and the constraint solve (tether/tether_world.h).
+//
+// Implicit rows (the former default, kept for comparison; backward Euler on the elastic coordinate, one row per axis r, row velocity
 // v_r = (Jr^-1 omega)_r): the impulse over the step h is lambda = -h (K (theta + h v) + C v), with v
 // the end-of-step velocity. In the solver's soft-row form v + cfm lambda = rhs:
 //   cfm = 1 / (h (h K + C)),  rhs = -K theta / (h K + C)   (ERP = h K / (h K + C) on -theta / h).
@@ -25,13 +38,16 @@
 #include <vector>
 
 #include <Eigen/Core>
+
+#include "tether/articulated_solve.h"
 #include <bullet/BulletDynamics/Featherstone/btMultiBody.h>
 #include <bullet/BulletDynamics/Featherstone/btMultiBodyConstraint.h>
 
 namespace capsim::tether {
 
 enum class SpringMode {
-  kImplicit,  // constraint rows solved with the step (unconditionally stable)
+  kImplicit,      // backward Euler in the articulated-body pass: O(links), exact, no solver rows
+  kImplicitRows,  // constraint rows in Bullet's Gauss-Seidel solver: O(links^2) per iteration
   kExplicit,  // joint torques from the state at the start of the step (no rows, conditionally stable)
 };
 
@@ -54,8 +70,11 @@ class JointSprings : public btMultiBodyConstraint {
   const std::vector<ElasticJoint>& joints() const { return joints_; }
 
   // Explicit mode: add -Jr^-T (K theta + C theta') to the joint torques; call before each step.
-  // Implicit mode: no-op (the rows do the work once the constraint is added to the world).
+  // Other modes: no-op.
   void ApplyExplicitTorques();
+  // kImplicit: the backward-Euler velocity change for a step h, applied to the body's velocities;
+  // call after the unconstrained velocity update (see above). Other modes: no-op.
+  void ApplyImplicitStep(double h);
   // Elastic energy 1/2 sum K_r theta_r^2, J.
   double ElasticEnergy() const;
 
@@ -72,6 +91,9 @@ class JointSprings : public btMultiBodyConstraint {
   std::vector<ElasticJoint> joints_;
   SpringMode mode_;
   std::vector<btScalar> jacobian_;  // scratch row, 6 + dofs
+  ArticulatedSolver solver_;        // kImplicit
+  std::vector<Eigen::Matrix3d> armature_;  // per multibody link, h H
+  std::vector<double> tau_, dv_;    // 6 + dofs
   double last_dt_ = 0;              // s; warm start only while the step size is unchanged
 };
 

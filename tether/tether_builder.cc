@@ -36,8 +36,9 @@ Eigen::Vector3d SolidCapsuleInertia(double r, double length, double mass) {
 
 TetherBody::~TetherBody() {
   if (world_) {
-    if (springs_ && springs_->mode() == SpringMode::kImplicit)
+    if (springs_ && springs_->mode() == SpringMode::kImplicitRows)
       world_->removeMultiBodyConstraint(springs_.get());
+    if (auto* tw = dynamic_cast<TetherDynamicsWorld*>(world_)) tw->RemoveSprings(springs_.get());
     for (auto& c : colliders_) world_->removeCollisionObject(c.get());
     world_->removeMultiBody(body_.get());
   }
@@ -91,12 +92,16 @@ double TetherBody::GravityEnergy(const Eigen::Vector3d& g) const {
   return energy;
 }
 
-void TetherBody::AddToWorld(btMultiBodyDynamicsWorld* world) {
+bool TetherBody::AddToWorld(btMultiBodyDynamicsWorld* world) {
+  auto* tether_world = dynamic_cast<TetherDynamicsWorld*>(world);
+  if (springs_->mode() == SpringMode::kImplicit && !tether_world) return false;
   world_ = world;
   world->addMultiBody(body_.get());
   for (size_t i = 0; i < colliders_.size(); ++i)
     world->addCollisionObject(colliders_[i].get(), collider_groups_[i], kGroupStatic);
-  if (springs_->mode() == SpringMode::kImplicit) world->addMultiBodyConstraint(springs_.get());
+  if (springs_->mode() == SpringMode::kImplicitRows) world->addMultiBodyConstraint(springs_.get());
+  if (springs_->mode() == SpringMode::kImplicit) tether_world->AddSprings(springs_.get());
+  return true;
 }
 
 std::unique_ptr<TetherBody> BuildTether(const TetherParams& params, const CapsuleBody* capsule,

@@ -27,6 +27,7 @@
 
 #include "tether/joint_springs.h"
 #include "tether/tether_params.h"
+#include "tether/tether_world.h"
 
 namespace capsim::tether {
 
@@ -85,8 +86,10 @@ class TetherBody {
   double GravityEnergy(const Eigen::Vector3d& gravity) const;
   double ElasticEnergy() const { return springs_->ElasticEnergy(); }
 
-  // Adds body, colliders and (implicit mode) the spring rows to the world; removed in the destructor.
-  void AddToWorld(btMultiBodyDynamicsWorld* world);
+  // Adds body, colliders and the springs (kImplicitRows: constraint rows; kImplicit: registered
+  // with the world, which must then be a TetherDynamicsWorld, else false) to the world; removed in
+  // the destructor.
+  [[nodiscard]] bool AddToWorld(btMultiBodyDynamicsWorld* world);
 
  private:
   friend std::unique_ptr<TetherBody> BuildTether(const TetherParams&, const CapsuleBody*,

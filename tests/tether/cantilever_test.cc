@@ -45,7 +45,7 @@ double SettledTipSag(const TetherParams& p, double gravity, double tip_load, Spr
   std::string error;
   auto tether = BuildTether(p, nullptr, Eigen::Isometry3d::Identity(), options, &error);
   EXPECT_TRUE(tether) << error;
-  tether->AddToWorld(bare.world.get());
+  EXPECT_TRUE(tether->AddToWorld(bare.world.get()));
   btMultiBody* mb = tether->multibody();
   const int last = tether->TetherLinkIndex(p.links - 1);
   for (int step = 0; step < 1500; ++step) {
@@ -75,12 +75,12 @@ double OwnWeightRatio(int n) { return 1 + 1.0 / (1.0 * n * n); }
 constexpr double kBeamTolerance = 0.02;
 constexpr double kDiscreteTolerance = 1e-3;
 
-// Gauss-Seidel iterations per step. The implicit rows of this stiff tether are nearly hard
-// constraints (cfm ~ 1e-3 of the inverse inertia), so sequential impulses converge slowly along the
-// chain; the warm-started fixed point is exact once the iteration is stable. Measured: N = 10 is
-// exact with 500 (unstable with 50 when warm-started); N = 40 stayed unstable even at 500
-// (see the DISABLED_ instance below and the report on issue 4).
-constexpr int kIterations = 500;
+// Solver iterations per step. The default implicit springs (backward Euler in the articulated-body
+// pass, joint_springs.h) need none: the statics are exact after one solve per step, at any
+// stiffness and chain length. (The former constraint-row springs needed 500 Gauss-Seidel
+// iterations at N = 10 and were unstable at N = 40 even with 500: 120 nearly hard rows along a
+// chain. SpringModes.ArticulatedAndRowSpringsAgreeAtTenLinks below keeps them comparable.)
+constexpr int kIterations = 10;
 
 class Cantilever : public ::testing::TestWithParam<int> {};
 
@@ -104,9 +104,16 @@ TEST_P(Cantilever, TipDeflectionUnderOwnWeightMatchesEulerBernoulli) {
   EXPECT_NEAR(sag / beam, OwnWeightRatio(n), kDiscreteTolerance);
 }
 
-INSTANTIATE_TEST_SUITE_P(Links, Cantilever, ::testing::Values(10));
-// Known limitation (Bullet's sequential-impulse solver on 120 stiff rows): fails today.
-INSTANTIATE_TEST_SUITE_P(DISABLED_Links40, Cantilever, ::testing::Values(40));
+INSTANTIATE_TEST_SUITE_P(Links, Cantilever, ::testing::Values(10, 40));
+
+// The constraint-row springs (kImplicitRows, 500 iterations) reach the same statics at N = 10: two
+// independent implementations of the same backward-Euler spring agree to their solver residue.
+TEST(SpringModes, ArticulatedAndRowSpringsAgreeAtTenLinks) {
+  const TetherParams p = StiffTether(10);
+  const double articulated = SettledTipSag(p, kG, 0.0, SpringMode::kImplicit, kIterations);
+  const double rows = SettledTipSag(p, kG, 0.0, SpringMode::kImplicitRows, 500);
+  EXPECT_NEAR(articulated / rows, 1.0, kDiscreteTolerance);
+}
 
 // The naive layout (every joint EI / l, none at the tip) is the left Riemann sum: its error is the
 // factor (N+1)(2N+1)/(2N^2) the issue quotes. Our calibrated joints remove it: the two differ by

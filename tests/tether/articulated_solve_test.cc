@@ -1,0 +1,137 @@
+// ArticulatedSolver against Bullet's own articulated-body pass: with no armature it must be
+// Bullet's M^-1 (calcAccelerationDeltasMultiDof); with armature A its result x must satisfy
+// (M + A) x = tau, checked through Bullet's M^-1 as x = M^-1 (tau - A x).
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tests/tether/bare_world.h"
+#include "tether/articulated_solve.h"
+#include "tether/tether_builder.h"
+
+namespace capsim::tether {
+namespace {
+
+struct Chain {
+  testing::BareWorld bare{btVector3(0, 0, 0)};
+  std::unique_ptr<TetherBody> tether;
+  btAlignedObjectArray<btScalar> r;
+  btAlignedObjectArray<btVector3> v;
+  btAlignedObjectArray<btMatrix3x3> m;
+
+  // A bent chain with a capsule at its end (so links differ), posed off every symmetry.
+  Chain(int links, bool fixed) {
+    TetherParams p;
+    p.links = links;
+    p.length = 0.3;
+    p.mass = 0.02;
+    CapsuleBody capsule;
+    Eigen::Isometry3d X_WR = Eigen::Isometry3d::Identity();
+    X_WR.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    X_WR.translation() = Eigen::Vector3d(0.1, -0.2, 0.3);
+    capsule.X_WC = X_WR * Eigen::Translation3d(p.length + 0.5 * capsule.length, 0, 0) *
+                   Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY());
+    TetherBuildOptions o;
+    o.anchor_fixed = fixed;
+    std::string error;
+    tether = BuildTether(p, &capsule, X_WR, o, &error);
+    EXPECT_TRUE(tether) << error;
+    EXPECT_TRUE(tether->AddToWorld(bare.world.get()));
+    btMultiBody* mb = tether->multibody();
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-0.4, 0.4);
+    for (int i = 0; i < mb->getNumLinks(); ++i) {
+      btQuaternion q(btVector3(u(rng), u(rng), u(rng)).normalized(), u(rng));
+      const btScalar quat[4] = {q.x(), q.y(), q.z(), q.w()};
+      mb->setJointPosMultiDof(i, quat);
+    }
+    // Bullet's caches (and ours: the link poses) at this configuration; dt = 0 leaves the state.
+    mb->forwardKinematics(m_scratch_q, m_scratch_m);
+    mb->computeAccelerationsArticulatedBodyAlgorithmMultiDof(0, r, v, m, false, false, false);
+  }
+  std::vector<double> BulletMinv(const std::vector<double>& tau) {
+    std::vector<double> out(tau.size());
+    tether->multibody()->calcAccelerationDeltasMultiDof(tau.data(), out.data(), r, v);
+    return out;
+  }
+  btAlignedObjectArray<btQuaternion> m_scratch_q;
+  btAlignedObjectArray<btVector3> m_scratch_m;
+};
+
+std::vector<double> RandomForce(int n, bool fixed, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<double> tau(n);
+  for (int i = 0; i < n; ++i) tau[i] = (fixed && i < 6) ? 0 : 1e-3 * u(rng);
+  return tau;
+}
+
+double MaxAbs(const std::vector<double>& a) {
+  double m = 0;
+  for (double x : a) m = std::max(m, std::abs(x));
+  return m;
+}
+
+// Tolerance: both are O(N) recursions in double precision on inertias spanning ~1e-9..1e-2; the
+// results agree to round-off, 1e-9 of their size leaves ample margin and catches any frame or
+// sign slip (those give O(1) differences).
+constexpr double kRelTol = 1e-9;
+
+class ArticulatedSolve : public ::testing::TestWithParam<bool> {};
+
+TEST_P(ArticulatedSolve, WithoutArmatureEqualsBulletInverseMass) {
+  const bool fixed = GetParam();
+  Chain c(8, fixed);
+  const int n = 6 + c.tether->multibody()->getNumDofs();
+  ArticulatedSolver solver;
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const std::vector<double> tau = RandomForce(n, fixed, seed);
+    const std::vector<double> ref = c.BulletMinv(tau);
+    std::vector<double> x(n);
+    solver.Solve(*c.tether->multibody(), {}, tau.data(), x.data());
+    const double scale = MaxAbs(ref);
+    ASSERT_GT(scale, 0);
+    for (int i = 0; i < n; ++i) EXPECT_NEAR(x[i], ref[i], kRelTol * scale) << "dof " << i;
+  }
+}
+
+TEST_P(ArticulatedSolve, WithArmatureSolvesMassPlusArmature) {
+  const bool fixed = GetParam();
+  Chain c(8, fixed);
+  btMultiBody* mb = c.tether->multibody();
+  const int n = 6 + mb->getNumDofs();
+  // SPD blocks comparable to the link inertias (~1e-6 kg m^2), so both terms matter.
+  std::vector<Eigen::Matrix3d> A(mb->getNumLinks());
+  for (int i = 0; i < mb->getNumLinks(); ++i) {
+    Eigen::Matrix3d B = Eigen::Matrix3d::Random() * 1e-3;
+    A[i] = B * B.transpose() + 1e-7 * (i + 1) * Eigen::Matrix3d::Identity();
+  }
+  const std::vector<double> tau = RandomForce(n, fixed, 5);
+  std::vector<double> x(n);
+  ArticulatedSolver solver;
+  solver.Solve(*mb, A, tau.data(), x.data());
+  std::vector<double> rhs = tau;  // tau - A x
+  for (int i = 0; i < mb->getNumLinks(); ++i) {
+    const int o = 6 + mb->getLink(i).m_dofOffset;
+    const Eigen::Vector3d Ax = A[i] * Eigen::Vector3d(x[o], x[o + 1], x[o + 2]);
+    for (int k = 0; k < 3; ++k) rhs[o + k] -= Ax[k];
+  }
+  const std::vector<double> back = c.BulletMinv(rhs);
+  const double scale = MaxAbs(x);
+  ASSERT_GT(scale, 0);
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(back[i], x[i], kRelTol * scale) << "dof " << i;
+  // and the armature changed the answer (else the check above would be the first test again)
+  const std::vector<double> plain = c.BulletMinv(tau);
+  double diff = 0;
+  for (int i = 0; i < n; ++i) diff = std::max(diff, std::abs(plain[i] - x[i]));
+  EXPECT_GT(diff, 0.1 * scale);
+}
+
+INSTANTIATE_TEST_SUITE_P(Root, ArticulatedSolve, ::testing::Values(true, false),
+                         [](const auto& info) { return info.param ? "Clamped" : "Free"; });
+
+}  // namespace
+}  // namespace capsim::tether

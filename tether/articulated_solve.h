@@ -1,0 +1,52 @@
+#pragma once
+// x = (M(q) + A)^-1 tau for a btMultiBody in O(links): the articulated-body algorithm (Featherstone,
+// Rigid Body Dynamics Algorithms, Table 7.1) at zero velocity and without gravity, with a
+// symmetric joint-space "armature" block A_i added to each joint's D_i = S_i^T I^A_i S_i + A_i.
+// With A = 0 it is Bullet's calcAccelerationDeltasMultiDof (checked in
+// tests/tether/articulated_solve_test.cc); with A != 0 it is the operator that backward Euler
+// needs for joint-diagonal (per-joint block) springs and dampers, which Bullet lacks.
+//
+// Spatial convention (ours, independent of Bullet's internals): motion vectors (omega, v) and force
+// vectors (torque, force) in world axes, each link's quantities about its own centre of mass. The
+// shift from the parent COM P to the child COM C by r = C - P is, for motion,
+//   X = [I 0; -[r]x I]   (v_C = v_P + omega x r),   and for force X^T = [I [r]x; 0 I].
+// A link's inertia about its COM is diag(R I_body R^T, m I3). Joint dof k of link i moves it by
+// S_k = (R_i top_k, R_i bottom_k), from Bullet's m_axes (child frame, linear part at the COM).
+// Generalized coordinates follow Bullet's velocity vector: base (omega_W, v_W of the base COM),
+// then each link's dofs.
+//
+// Uses the link poses cached by btMultiBody::forwardKinematics (m_cachedWorldTransform) and the
+// base pose: call it at the configuration the caller means.
+#include <vector>
+
+#include <Eigen/Core>
+#include <bullet/BulletDynamics/Featherstone/btMultiBody.h>
+
+namespace capsim::tether {
+
+class ArticulatedSolver {
+ public:
+  // armature: per multibody link, a dofCount x dofCount symmetric block (empty entries: zero).
+  // tau and x: 6 + body.getNumDofs() entries (Bullet's ordering). Base entries of a fixed-base body
+  // are ignored in tau and zero in x.
+  void Solve(const btMultiBody& body, const std::vector<Eigen::Matrix3d>& armature,
+             const double* tau, double* x);
+
+ private:
+  using Vec6 = Eigen::Matrix<double, 6, 1>;
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+  using Mat63 = Eigen::Matrix<double, 6, 3>;
+  struct LinkScratch {
+    Mat6 IA;                  // articulated inertia about the COM
+    Vec6 pA;                  // articulated bias force
+    Mat63 S, U;               // motion subspace, U = IA S (first dofCount columns used)
+    Eigen::Matrix3d Dinv;     // (S^T IA S + A)^-1 (dofCount block)
+    Eigen::Vector3d u;        // tau_i - S^T pA
+    Eigen::Vector3d r;        // COM of this link minus COM of its parent, W
+    Vec6 a;                   // spatial acceleration
+  };
+  std::vector<LinkScratch> links_;
+  LinkScratch base_;
+};
+
+}  // namespace capsim::tether

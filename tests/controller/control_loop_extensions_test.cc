@@ -119,7 +119,9 @@ TEST_P(ControlLoopExtensions, FeedForwardSourceSelectsWhichRatesAreFed) {
                              ? CalcCapsuleMotionWrenchRate(J_F, moving.p_des_dot, moving.h_des_dot)
                              : Vector6d::Zero();
     EXPECT_LT((out.x_dot - (out.w_dot_des - fed)).norm(), 1e-12 * (1 + fed.norm()));
-    if (source == FeedForwardSource::kDesired) EXPECT_GT(fed.norm(), 0.0);
+    if (source == FeedForwardSource::kDesired) {
+      EXPECT_GT(fed.norm(), 0.0);
+    }
   }
   FeedForwardSource parsed;
   EXPECT_TRUE(ParseFeedForwardSource("desired", &parsed));

@@ -65,8 +65,8 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
   if (!(dt_ > 0)) throw SceneError(where + ": physics.dt: expected > 0");
 
   gCalculateCombinedFrictionCallback = &MinFriction;
-  bt_->world = std::make_unique<btMultiBodyDynamicsWorld>(&bt_->dispatcher, &bt_->broadphase,
-                                                          &bt_->solver, &bt_->config);
+  bt_->world = std::make_unique<tether::TetherDynamicsWorld>(&bt_->dispatcher, &bt_->broadphase,
+                                                              &bt_->solver, &bt_->config);
   btMultiBodyDynamicsWorld* w = bt_->world.get();
   w->setGravity(ToBullet(gravity_));
   btContactSolverInfo& info = w->getSolverInfo();
@@ -131,7 +131,7 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
   std::string error;
   tether_ = tether::BuildTether(tp, &cb, scene.tether.anchor.ToIsometry(), to, &error);
   if (!tether_) throw SceneError(where + ": " + error);
-  tether_->AddToWorld(w);
+  if (!tether_->AddToWorld(w)) throw SceneError(where + ": tether: the spring mode needs a TetherDynamicsWorld");
 
   // arm
   X_WE_fixed_ = Eigen::Isometry3d::Identity();

@@ -1,7 +1,8 @@
 cmake_minimum_required(VERSION 3.22)
 project(CapSim VERSION 0.1.0 LANGUAGES C CXX)
 
-# CAPSIM_WITH_SIM=OFF builds only magnetics/ and controller/ with Eigen alone: the hardware build.
+# CAPSIM_WITH_SIM=OFF: the hardware build: magnetics/, controller/, scene loading and hardware/
+# (capsim-control), without Bullet, OSMesa or assimp.
 option(CAPSIM_WITH_SIM "Build the Bullet simulator, renderer and CLI" ON)
 option(CAPSIM_WITH_TESTS "Build the GoogleTest suites" ON)
 option(CAPSIM_WITH_BENCH "Build the Google Benchmark programs" ON)
@@ -23,12 +24,15 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_subdirectory(magnetics)
 add_subdirectory(controller)
+# Scene loading (capsim_scene) and the hardware program need yaml-cpp, urdfdom and CLI11 in both.
+include(CapsimSceneDeps)
 if(CAPSIM_WITH_SIM)
   include(CapsimDeps)
   add_subdirectory(tether)
   add_subdirectory(render)
-  add_subdirectory(sim)
 endif()
+add_subdirectory(sim)       # capsim_scene always; the simulator only with CAPSIM_WITH_SIM
+add_subdirectory(hardware)  # capsim_hardware, capsim-control: Eigen, yaml-cpp, urdfdom, CLI11
 
 if(CAPSIM_WITH_TESTS)
   enable_testing()

@@ -2,11 +2,8 @@
 # CMake's own FindBullet would pick the single-precision one (reference/physics.md).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
-find_package(urdfdom REQUIRED)
-find_package(yaml-cpp REQUIRED)
-find_package(CLI11 REQUIRED)
+include(CapsimSceneDeps)  # urdfdom, yaml-cpp, CLI11, Threads (both configurations)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(assimp REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 find_package(PNG REQUIRED)
-find_package(Threads REQUIRED)

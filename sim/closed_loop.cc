@@ -29,15 +29,7 @@ double GaussianNoise::Next() {
   return r * std::cos(phi);
 }
 
-const std::vector<const char*>& SummaryKeys() {
-  static const std::vector<const char*> keys = {
-      "lateral_deviation_mean_mm", "lateral_deviation_std_mm",   "lateral_deviation_max_mm",
-      "heading_error_mean_rad",    "heading_error_std_rad",      "heading_error_max_rad",
-      "max_magnetic_force_N",      "max_barrier_contact_force_N", "simulated_time_s",
-      "wall_time_s",               "real_time_factor",
-  };
-  return keys;
-}
+// SummaryKeys(): sim/summary_keys.cc (Bullet-free, for scene loading in the hardware build).
 
 ClosedLoopSamples PoolSamples(const std::vector<ClosedLoopSamples>& trials) {
   ClosedLoopSamples pooled;

@@ -4,11 +4,11 @@
 //     lateral_deviation_mean_mm: {max: 1.1}
 //     heading_error_max_rad: {max: 0.48}
 //     max_magnetic_force_N: {min: 0.1, max: 5}
-// Keys are summary keys (sim/closed_loop.h, kSummaryKeys); each bound has min and/or max.
+// Keys are summary keys (sim/summary_keys.h, SummaryKeys()); each bound has min and/or max.
 #include <set>
 
-#include "sim/closed_loop.h"
 #include "sim/scene_sections.h"
+#include "sim/summary_keys.h"
 
 namespace capsim::sim {
 

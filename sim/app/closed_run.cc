@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim/app/command_registry.h"
+#include "sim/app/video_recorder.h"
 #include "sim/closed_loop.h"
 
 namespace capsim::app {
@@ -52,7 +53,7 @@ void WriteJson(const std::filesystem::path& file, const nlohmann::json& j) {
 }  // namespace
 
 void RunClosedLoopTrials(const sim::Scene& scene, const sim::ArmModel& arm, const std::string& out,
-                         int trials) {
+                         int trials, const TrialOptions& options) {
   const std::filesystem::path dir(out);
   std::vector<sim::ClosedLoopSamples> samples;
   nlohmann::json per_trial = nlohmann::json::array();
@@ -62,7 +63,12 @@ void RunClosedLoopTrials(const sim::Scene& scene, const sim::ArmModel& arm, cons
     sim::Scene trial = scene;
     trial.run.seed = scene.run.seed + static_cast<std::uint64_t>(k);
     const std::filesystem::path trial_dir = trials == 1 ? dir : dir / ("trial_" + std::to_string(k));
-    const sim::ClosedLoopResult r = sim::RunClosedLoop(trial, arm, trial_dir.string(), progress.For(k));
+    if (trials > 1 && !out.empty() && !options.scene_path.empty()) {
+      WriteRunSource(trial_dir.string(), options.scene_path, options.sets,
+                     static_cast<long long>(trial.run.seed));
+    }
+    const sim::ClosedLoopResult r =
+        sim::RunClosedLoop(trial, arm, trial_dir.string(), progress.For(k), options.on_step);
     samples.push_back(r.samples);
     nlohmann::json t = sim::MetricsJson(r.samples);
     t["seed"] = trial.run.seed;

@@ -1,14 +1,16 @@
 // `capsim render DIR [--out FILE.mp4 | --frames DIR] [--width W --height H --fps F --view V]` and
 // `capsim plot DIR`.
 //
-// render: a finished run's folder holds run_source.json (scene path and --set overrides, written
-// by `capsim run`), summary.json and log.csv. Open-loop runs are replayed: the run is
-// deterministic, so re-running the scene reproduces every state, including the tether's link
-// poses that log.csv does not carry, and the final state hash is checked against summary.json
-// (a mismatch is a RunFailure, exit 1: the scene or a mesh changed since the run). Closed-loop runs
-// (trajectory set) are drawn from log.csv rows (arm joints, EPM and capsule poses, errors; the row
-// at or just before each frame time), without the tether, since the replay would need the
-// controller's hooks.
+// render: a finished run's folder holds run_source.json (scene path, --set overrides and seed,
+// written by `capsim run`), summary.json and log.csv. The run is replayed, open or closed loop:
+// runs are deterministic (the closed loop's noise comes from the recorded seed), so re-running the
+// scene reproduces every state, including the tether's link poses that log.csv does not carry,
+// and the final state hash is checked against summary.json (a mismatch is a RunFailure, exit 1:
+// the scene or a mesh changed since the run). Replay rather than a log of link poses: nothing
+// extra is stored per run (a sweep of hundreds of runs stays small), any frame rate or view can be
+// chosen afterwards, and the hash proves the frames show the run that was made; the cost is the
+// run's own time again (the closed loop runs at ~0.3x real time). A folder of several trials is
+// rendered one trial at a time: `capsim render DIR/trial_<k>` (each has its run_source.json).
 //
 // plot: from log.csv, with render/run_plots (the project's own rasterizer): DIR/path.png (desired
 // (open loop: the EPM centre's track) and actual capsule path in the plane, Fig. 6) and, for closed-loop logs, DIR/lateral.png and
@@ -25,6 +27,7 @@
 #include "render/run_plots.h"
 #include "sim/app/command_registry.h"
 #include "sim/app/video_recorder.h"
+#include "sim/closed_loop.h"
 #include "sim/run_open_loop.h"
 #include "sim/scene_chain.h"
 #include "sim/scene_error.h"
@@ -73,24 +76,6 @@ nlohmann::json ReadJson(const fs::path& path) {
   }
 }
 
-long RenderFromLog(const sim::Scene& scene, const std::string& dir, const VideoRequest& video,
-                   double duration) {
-  const LogTable log = ReadLog(dir);
-  const int dof = static_cast<int>(scene.arm.q0.size());
-  VideoRecorder recorder(scene, video, duration, InitialFrameState(scene));
-  try {
-    for (const auto& row : log.rows) recorder.OnState(sim::FrameStateFromLogRow(log.columns, row, dof));
-  } catch (const sim::SceneError& e) {
-    throw UsageError(dir + "/" + e.what());
-  }
-  return recorder.Finish();
-}
-
-void RenderClosedLoopLog(const sim::Scene& scene, const std::string& dir, const VideoRequest& video) {
-  const long frames = RenderFromLog(scene, dir, video, scene.run.duration);
-  std::printf("video: %ld frames -> %s\n", frames, video.out_mp4.c_str());
-}
-
 namespace {
 
 struct RenderArgs {
@@ -114,27 +99,35 @@ void Render(RenderArgs args) {
   } catch (const nlohmann::json::exception& e) {
     throw UsageError(args.dir + "/run_source.json: expected keys scene, sets, seed");
   }
+  if (summary.contains("trials") && summary["trials"].is_array()) {
+    throw UsageError(args.dir + ": holds " + std::to_string(summary["trials"].size()) +
+                     " trials; render one of them: capsim render " + args.dir + "/trial_<k>");
+  }
   ApplyVideoRequest(args.video, &scene);
   const bool closed_loop = scene.trajectory.type != sim::TrajectorySpec::Type::kNone;
   const double duration = summary.value("simulated_time_s", scene.run.duration);
   try {
-    if (closed_loop) {
-      const long frames = RenderFromLog(scene, args.dir, args.video, duration);
-      std::printf("rendered %ld frames from %s/log.csv\n", frames, args.dir.c_str());
-      return;
-    }
     std::unique_ptr<sim::ArmModel> arm;
     if (!scene.arm.urdf.empty()) {
       arm = std::make_unique<sim::ArmModel>();
       arm->chain = sim::LoadSceneChain(scene);
     }
+    if (closed_loop && !arm) throw UsageError(scene.file + ": trajectory: a closed loop needs an arm");
     VideoRecorder recorder(scene, args.video, duration, InitialFrameState(scene));
-    sim::RunOptions options;  // no out_dir: the run's own files are left alone
-    options.after_step = [&recorder](const sim::World& world) {
-      recorder.OnState(sim::FrameStateFromWorld(world));
-      return std::string();
-    };
-    const sim::RunSummary replay = sim::RunScene(scene, arm.get(), options);
+    // no out_dir: the run's own files are left alone
+    sim::RunSummary replay;
+    if (closed_loop) {
+      replay = sim::RunClosedLoop(scene, *arm, "", {},
+                                  [&recorder](const sim::World& world) { recorder.OnWorld(world); })
+                   .run;
+    } else {
+      sim::RunOptions options;
+      options.after_step = [&recorder](const sim::World& world) {
+        recorder.OnWorld(world);
+        return std::string();
+      };
+      replay = sim::RunScene(scene, arm.get(), options);
+    }
     char hash[32];
     std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(replay.state_hash));
     if (summary.value("state_hash", std::string()) != hash) {

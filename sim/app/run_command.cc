@@ -1,6 +1,7 @@
-// `capsim run SCENE --out DIR [--set k=v]...`: the open-loop run (physics-world issue). Writes
-// DIR/log.csv and DIR/summary.json (see sim/run_open_loop.h) and prints the summary and the final
-// state hash. Bad input: exit code 2, nothing on stdout, no files; a run that fails a state check
+// `capsim run SCENE --out DIR [--set k=v]... [--video DIR/run.mp4]`: the open-loop run
+// (physics-world issue) or, for a scene with a trajectory, the closed loop (sim/app/closed_run.h).
+// Writes DIR/log.csv, DIR/summary.json (see sim/run_open_loop.h) and DIR/run_source.json, prints
+// the summary and the final state hash; --video renders every state while it runs (both loops). Bad input: exit code 2, nothing on stdout, no files; a run that fails a state check
 // keeps its log and exits with code 1.
 #include <cstdio>
 #include <filesystem>
@@ -60,17 +61,29 @@ void Run(const RunArgs& args) {
     }
     if (closed_loop) {
       if (!arm) throw UsageError(scene.file + ": trajectory: a closed loop needs an arm");
-      recorder.reset();  // closed loop: rendered from its log afterwards
       WriteRunSource(args.out, args.scene.path, args.scene.sets, args.seed);
-      RunClosedLoopTrials(scene, *arm, args.out, trials);
-      if (!args.video.out_mp4.empty()) RenderClosedLoopLog(scene, args.out, args.video);
+      TrialOptions trial_options;
+      trial_options.scene_path = args.scene.path;
+      trial_options.sets = args.scene.sets;
+      // rendered while it runs, as the open loop: every state, tether included
+      if (recorder) trial_options.on_step = [&recorder](const sim::World& w) { recorder->OnWorld(w); };
+      try {
+        RunClosedLoopTrials(scene, *arm, args.out, trials, trial_options);
+      } catch (const RunFailure&) {
+        if (recorder) recorder->Finish();  // the video of a stopped run is kept, as its log
+        throw;
+      }
+      if (recorder) {
+        const long frames = recorder->Finish();
+        std::printf("video: %ld frames -> %s\n", frames, args.video.out_mp4.c_str());
+      }
       return;
     }
     sim::RunOptions options;
     options.out_dir = args.out;
     if (recorder) {
       options.after_step = [&recorder](const sim::World& world) {
-        recorder->OnState(sim::FrameStateFromWorld(world));
+        recorder->OnWorld(world);
         return std::string();
       };
     }

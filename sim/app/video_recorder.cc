@@ -7,6 +7,7 @@
 #include "render/png_writer.h"
 #include "render/render_error.h"
 #include "sim/app/command_registry.h"
+#include "sim/scene_trajectory.h"
 
 namespace capsim::app {
 
@@ -37,6 +38,8 @@ void ApplyVideoRequest(const VideoRequest& request, sim::Scene* scene) {
 VideoRecorder::VideoRecorder(const sim::Scene& scene, const VideoRequest& request, double duration,
                              const sim::FrameState& initial)
     : builder_(scene), clock_(scene.render.fps, duration), frames_dir_(request.frames_dir) {
+  std::string unused;
+  path_ = sim::MakeSceneTrajectory(scene.trajectory, &unused);  // null without a trajectory
   try {
     render::RenderOptions options;
     options.width = scene.render.width;
@@ -78,6 +81,13 @@ void VideoRecorder::Emit(const sim::FrameState& state) {
 
 void VideoRecorder::OnState(const sim::FrameState& state) {
   for (long n = clock_.FramesDue(state.t); n > 0; --n) Emit(state);
+}
+
+void VideoRecorder::OnWorld(const sim::World& world) {
+  long n = clock_.FramesDue(world.time());
+  if (n == 0) return;
+  const sim::FrameState state = sim::FrameStateFromWorld(world, path_.get());
+  for (; n > 0; --n) Emit(state);
 }
 
 long VideoRecorder::Finish() {

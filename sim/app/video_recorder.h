@@ -1,6 +1,6 @@
 #pragma once
 // Renders a run to MP4 (or PNG frames) in sim time: render::FrameClock decides how many frames
-// fall due after each physics step (or log row), independent of the physics step, so a 60 s run at
+// fall due after each physics step, independent of the physics step, so a 60 s run at
 // 30 fps is a 60 s video. Everything that can fail on bad input (resolution, ffmpeg, output path,
 // meshes, camera) is checked in the constructor, before the run starts, as a UsageError.
 #include <memory>
@@ -34,12 +34,16 @@ class VideoRecorder {
   ~VideoRecorder();
   // The state reached at time state.t: emits the frames that fell due.
   void OnState(const sim::FrameState& state);
+  // After a physics step: the frames that fell due at world.time(), of the world's state (with the
+  // path errors in the text line for a closed-loop scene). Reads the world only when a frame is due.
+  void OnWorld(const sim::World& world);
   // Closes the video (renames it into place). Returns the frame count.
   long Finish();
 
  private:
   void Emit(const sim::FrameState& state);
   sim::RenderFrameBuilder builder_;
+  std::unique_ptr<controller::Trajectory> path_;  // the scene's path, or null (open loop)
   std::unique_ptr<render::Renderer> renderer_;
   std::unique_ptr<render::VideoWriter> writer_;
   render::FrameClock clock_;
@@ -50,12 +54,11 @@ class VideoRecorder {
 }  // namespace capsim::app
 
 namespace capsim::app {
-// DIR/run_source.json: the scene path and --set overrides of a run, so `capsim render DIR`
-// reloads exactly the scene that ran (runs are deterministic: the replay reproduces the state).
+// DIR/run_source.json: the scene path, --set overrides and seed of a run, so `capsim render DIR`
+// reloads exactly the scene that ran (runs are deterministic: the replay reproduces every state,
+// tether included, and ends in the state hash of DIR/summary.json). seed < 0: the scene's.
 void WriteRunSource(const std::string& dir, const std::string& scene_path,
                     const std::vector<std::string>& sets, long long seed);
 // The initial state of a scene (arm at q0, capsule at its initial pose, no tether) for validation.
 sim::FrameState InitialFrameState(const sim::Scene& scene);
-// Closed loop with --video: drawn from the finished DIR/log.csv (render_command.cc).
-void RenderClosedLoopLog(const sim::Scene& scene, const std::string& dir, const VideoRequest& video);
 }  // namespace capsim::app

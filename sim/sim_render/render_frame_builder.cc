@@ -53,17 +53,9 @@ render::DrawItem FromUrdf(const UrdfGeometry& g, const Eigen::Isometry3d& X_WL) 
   return item;
 }
 
-Eigen::Isometry3d FromPositionQuaternion(const std::vector<double>& row, int x, int qw) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = Eigen::Vector3d(row[x], row[x + 1], row[x + 2]);
-  Eigen::Quaterniond quat(row[qw], row[qw + 1], row[qw + 2], row[qw + 3]);
-  X.linear() = quat.normalized().toRotationMatrix();
-  return X;
-}
-
 }  // namespace
 
-FrameState FrameStateFromWorld(const World& world) {
+FrameState FrameStateFromWorld(const World& world, const controller::Trajectory* path) {
   FrameState s;
   s.t = world.time();
   s.q = world.q();
@@ -71,6 +63,14 @@ FrameState FrameStateFromWorld(const World& world) {
   s.X_WC = world.X_WC();
   const tether::TetherBody& tether = world.tether();
   for (int k = 0; k < tether.links(); ++k) s.X_WK.push_back(tether.LinkPose(tether.TetherLinkIndex(k)));
+  if (path) {
+    // the closed loop's metric definitions (sim/closed_loop.h), at this step rather than the last
+    // control tick
+    const Eigen::Vector3d p = world.p_WCm(), h = s.X_WC.linear().col(2);
+    const Eigen::Vector3d h_plane(h.x(), h.y(), 0);
+    s.lateral_deviation = path->LateralDeviation(p);
+    s.heading_error = h_plane.norm() > 0 ? path->HeadingError(p, h_plane) : M_PI / 2;
+  }
   return s;
 }
 
@@ -84,25 +84,6 @@ LogColumns ParseLogHeader(const std::string& header_line) {
     columns[space == std::string::npos ? cell : cell.substr(0, space)] = i++;
   }
   return columns;
-}
-
-FrameState FrameStateFromLogRow(const LogColumns& columns, const std::vector<double>& row,
-                                int dof) {
-  auto col = [&](const std::string& name) {
-    const auto it = columns.find(name);
-    if (it == columns.end()) throw SceneError("log.csv: missing column " + name);
-    if (it->second >= static_cast<int>(row.size())) throw SceneError("log.csv: short row");
-    return it->second;
-  };
-  FrameState s;
-  s.t = row[col("t")];
-  s.q.resize(dof);
-  for (int i = 0; i < dof; ++i) s.q[i] = row[col("q" + std::to_string(i + 1))];
-  s.X_WE = FromPositionQuaternion(row, col("epm_x"), col("epm_qw"));
-  s.X_WC = FromPositionQuaternion(row, col("capsule_x"), col("capsule_qw"));
-  if (columns.count("lateral_deviation")) s.lateral_deviation = row[col("lateral_deviation")];
-  if (columns.count("heading_error")) s.heading_error = row[col("heading_error")];
-  return s;
 }
 
 RenderFrameBuilder::RenderFrameBuilder(const Scene& scene) : scene_(scene) {

@@ -7,9 +7,10 @@
 //   overlays: the desired path (scene trajectory, if any), the capsule's trace so far, the EPM
 //          magnetization axis (Ez) arrow, a text line with the time and, if known, the lateral
 //          deviation and heading error.
-// A FrameState is filled either from a live World (FromWorld) or from one log.csv row
-// (FromLogRow: joints, EPM and capsule poses; the log has no tether poses, so a log-only frame
-// draws no tether, see sim/app/render_command.cc for the replay that does).
+// A FrameState is filled from a live World (FrameStateFromWorld): during `capsim run --video` and
+// during `capsim render DIR`, which replays the deterministic run (the log has no tether poses).
+// The render frame builder lives in its own library (capsim_sim_render, sim/sim_render/), the one
+// place where sim meets render, so capsim_sim never links OSMesa/assimp.
 #include <map>
 #include <memory>
 #include <optional>
@@ -19,6 +20,7 @@
 #include <Eigen/Geometry>
 
 #include "render/camera.h"
+#include "controller/trajectory.h"
 #include "render/render_frame.h"
 #include "sim/chain_loader/urdf_chain_loader.h"
 #include "sim/scene.h"
@@ -36,14 +38,13 @@ struct FrameState {
   std::optional<double> heading_error;             // rad, if known
 };
 
-FrameState FrameStateFromWorld(const World& world);
+// The world's state; with a path (closed loop) also the errors as sim/closed_loop.h measures them:
+// the lateral deviation of the capsule magnet centre and the heading error in the barrier plane.
+FrameState FrameStateFromWorld(const World& world, const controller::Trajectory* path = nullptr);
 
-// Column name (without the " [unit]") -> index, from a log.csv header line.
+// Column name (without the " [unit]") -> index, from a log.csv header line (capsim plot).
 using LogColumns = std::map<std::string, int>;
 LogColumns ParseLogHeader(const std::string& header_line);
-// The state in one log.csv row. Throws SceneError naming the missing column.
-FrameState FrameStateFromLogRow(const LogColumns& columns, const std::vector<double>& row,
-                                int dof);
 
 class RenderFrameBuilder {
  public:

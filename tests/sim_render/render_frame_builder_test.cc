@@ -1,13 +1,15 @@
 // RenderFrameBuilder: the frame drawn from a World holds the capsule at the world's capsule pose,
-// one item per tether link at the tether's link poses, the arm's URDF visuals, and a log row
-// written from a state reads back as that state.
+// one item per tether link at the tether's link poses, the arm's URDF visuals; closed-loop frames
+// carry the path errors; log headers parse to column names.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <sstream>
 
 #include "sim/sim_render/render_frame_builder.h"
 #include "sim/scene_chain.h"
 #include "sim/scene_loader.h"
+#include "sim/scene_trajectory.h"
 #include "sim/world.h"
 
 namespace capsim::sim {
@@ -58,28 +60,39 @@ TEST(RenderFrameBuilderTest, CapsuleAndTetherItemsSitAtTheWorldPoses) {
   EXPECT_EQ(second.polylines[0].points_W.size(), 2u);
 }
 
-TEST(RenderFrameBuilderTest, LogRowRoundTrip) {
-  // a header as run_open_loop writes it (units in brackets) with 2 joints
-  const std::string header =
-      "t [s],q1 [rad],q2 [rad],epm_x [m],epm_y [m],epm_z [m],epm_qw [1],epm_qx [1],epm_qy [1],"
-      "epm_qz [1],capsule_x [m],capsule_y [m],capsule_z [m],capsule_qw [1],capsule_qx [1],"
-      "capsule_qy [1],capsule_qz [1],lateral_deviation [m],heading_error [rad]";
-  const LogColumns columns = ParseLogHeader(header);
-  ASSERT_EQ(columns.size(), 19u);
-  const Eigen::Quaterniond qe(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));
-  const Eigen::Quaterniond qc(Eigen::AngleAxisd(-1.1, Eigen::Vector3d(0, 1, 1).normalized()));
-  const std::vector<double> row = {1.5, 0.1, -0.2, 0.3, 0.4, 0.5, qe.w(), qe.x(), qe.y(), qe.z(),
-                                   0.6, 0.7, 0.8, qc.w(), qc.x(), qc.y(), qc.z(), 0.004, 0.05};
-  const FrameState s = FrameStateFromLogRow(columns, row, 2);
-  EXPECT_EQ(s.t, 1.5);
-  EXPECT_EQ(s.q, Eigen::Vector2d(0.1, -0.2));
-  EXPECT_TRUE(s.X_WE.linear().isApprox(qe.toRotationMatrix(), 1e-14));
-  EXPECT_TRUE(s.X_WC.translation().isApprox(Eigen::Vector3d(0.6, 0.7, 0.8), 1e-15));
-  EXPECT_TRUE(s.X_WC.linear().isApprox(qc.toRotationMatrix(), 1e-14));
+TEST(RenderFrameBuilderTest, LogHeaderColumnsDropTheUnits) {
+  // a header as run_open_loop writes it (units in brackets)
+  const LogColumns columns = ParseLogHeader("t [s],q1 [rad],epm_x [m],lateral_deviation [m],label");
+  ASSERT_EQ(columns.size(), 5u);
+  EXPECT_EQ(columns.at("t"), 0);
+  EXPECT_EQ(columns.at("q1"), 1);
+  EXPECT_EQ(columns.at("lateral_deviation"), 3);
+  EXPECT_EQ(columns.at("label"), 4);
+}
+
+TEST(RenderFrameBuilderTest, ClosedLoopFramesCarryThePathErrors) {
+  const Scene scene = LoadScene(SourcePath("scenes/sine.yaml"), {"tether.links=10"});
+  ArmModel arm;
+  arm.chain = LoadSceneChain(scene);
+  World world(scene, &arm);
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(world.Step().ok());
+  std::string why;
+  const auto path = MakeSceneTrajectory(scene.trajectory, &why);
+  ASSERT_TRUE(path) << why;
+  EXPECT_FALSE(FrameStateFromWorld(world).lateral_deviation);  // no path, no errors
+  const FrameState s = FrameStateFromWorld(world, path.get());
   ASSERT_TRUE(s.lateral_deviation && s.heading_error);
-  EXPECT_EQ(*s.lateral_deviation, 0.004);
-  EXPECT_TRUE(s.X_WK.empty());
-  EXPECT_THROW(FrameStateFromLogRow(columns, row, 3), std::exception);  // no q3 column
+  // the closed loop's definitions: the magnet centre against the path (exact: same call)
+  EXPECT_EQ(*s.lateral_deviation, path->LateralDeviation(world.p_WCm()));
+  EXPECT_GE(*s.heading_error, 0);
+  EXPECT_LE(*s.heading_error, M_PI);
+  // the start pose sits on the path within a few mm (scene geometry: the capsule starts at the
+  // path's start point) and the text line shows both errors
+  EXPECT_LT(std::abs(*s.lateral_deviation), 0.01);
+  RenderFrameBuilder builder(scene);
+  const std::string text = builder.Build(s).text;
+  EXPECT_NE(text.find("lateral"), std::string::npos) << text;
+  EXPECT_NE(text.find("heading"), std::string::npos) << text;
 }
 
 }  // namespace

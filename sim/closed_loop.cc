@@ -5,29 +5,16 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
+#include <utility>
 
-#include "controller/control_loop.h"
+#include "controller/control_node.h"
+#include "sim/capsule_sensors.h"
 #include "sim/scene_error.h"
+#include "sim/scene_control_node.h"
 #include "sim/scene_trajectory.h"
 
 namespace capsim::sim {
-
-double GaussianNoise::Uniform() {
-  // top 53 bits -> (0, 1]: never 0, so log() below is finite
-  return (static_cast<double>(engine_() >> 11) + 1.0) * 0x1.0p-53;
-}
-
-double GaussianNoise::Next() {
-  if (has_spare_) {
-    has_spare_ = false;
-    return spare_;
-  }
-  const double r = std::sqrt(-2.0 * std::log(Uniform()));
-  const double phi = 2.0 * M_PI * Uniform();
-  spare_ = r * std::sin(phi);
-  has_spare_ = true;
-  return r * std::cos(phi);
-}
 
 // SummaryKeys(): sim/summary_keys.cc (Bullet-free, for scene loading in the hardware build).
 
@@ -36,6 +23,11 @@ ClosedLoopSamples PoolSamples(const std::vector<ClosedLoopSamples>& trials) {
   for (const ClosedLoopSamples& t : trials) {
     pooled.lateral_m.insert(pooled.lateral_m.end(), t.lateral_m.begin(), t.lateral_m.end());
     pooled.heading_rad.insert(pooled.heading_rad.end(), t.heading_rad.begin(), t.heading_rad.end());
+    pooled.estimate_position_m.insert(pooled.estimate_position_m.end(),
+                                      t.estimate_position_m.begin(), t.estimate_position_m.end());
+    pooled.estimate_heading_rad.insert(pooled.estimate_heading_rad.end(),
+                                       t.estimate_heading_rad.begin(), t.estimate_heading_rad.end());
+    pooled.estimate_rejected_ticks += t.estimate_rejected_ticks;
     pooled.max_magnetic_force = std::max(pooled.max_magnetic_force, t.max_magnetic_force);
     pooled.max_barrier_force = std::max(pooled.max_barrier_force, t.max_barrier_force);
     pooled.simulated_time += t.simulated_time;
@@ -68,12 +60,28 @@ bool IsFailing(controller::ControlStatus s) {
          s == ControlStatus::kInvalidInput || s == ControlStatus::kInvalidConfig;
 }
 
+class InProcessEndpoint : public ControllerEndpoint {
+ public:
+  explicit InProcessEndpoint(std::unique_ptr<controller::ControlNode> node) : node_(std::move(node)) {}
+  const controller::ControlOutput& Tick(const controller::CapsuleMessage& message,
+                                        const Eigen::VectorXd& q_meas) override {
+    return node_->Step(message, q_meas);
+  }
+  const controller::CapsuleEstimate* estimate() const override { return node_->estimate(); }
+
+ private:
+  std::unique_ptr<controller::ControlNode> node_;
+};
+
 }  // namespace
 
 nlohmann::json MetricsJson(const ClosedLoopSamples& s) {
   nlohmann::json j;
   MeanStdMax(s.lateral_m, 1e3, &j, "lateral_deviation", "mm");
   MeanStdMax(s.heading_rad, 1.0, &j, "heading_error", "rad");
+  MeanStdMax(s.estimate_position_m, 1e3, &j, "estimate_position_error", "mm");
+  MeanStdMax(s.estimate_heading_rad, 1.0, &j, "estimate_heading_error", "rad");
+  j["estimate_rejected_ticks"] = s.estimate_rejected_ticks;
   j["metric_samples"] = s.lateral_m.size();
   j["max_magnetic_force_N"] = s.max_magnetic_force;
   j["max_barrier_contact_force_N"] = s.max_barrier_force;
@@ -105,21 +113,25 @@ std::vector<std::string> CheckExpect(const Scene& scene, const nlohmann::json& s
 }
 
 ClosedLoopResult RunClosedLoop(const Scene& scene, const ArmModel& arm, const std::string& out_dir,
-                               const std::function<void(double)>& progress) {
+                               const std::function<void(double)>& progress,
+                               const std::function<void(const World&)>& on_step,
+                               ControllerEndpoint* endpoint) {
   std::string why;
+  // the simulator's own copy of the path, for the metrics and the log
   const std::unique_ptr<controller::Trajectory> trajectory =
       MakeSceneTrajectory(scene.trajectory, &why);
   if (!trajectory) throw SceneError(scene.file + ": " + why);
-  magnetics::MagnetPair magnets;
-  magnets.epm = scene.epm;
-  magnets.capsule = scene.capsule.magnet;
-  magnets.exact_axial_nodes = scene.magnetics.exact_axial_nodes;
-  magnets.exact_azimuthal_nodes = scene.magnetics.exact_azimuthal_nodes;
-  controller::ControlLoop loop(scene.control.params, arm.chain, magnets);
-  if (!loop.ok()) throw SceneError(scene.file + ": " + loop.error());
+  std::unique_ptr<InProcessEndpoint> in_process;
+  if (!endpoint) {
+    in_process = std::make_unique<InProcessEndpoint>(MakeSceneControlNode(scene, arm.chain));
+    endpoint = in_process.get();
+  }
 
   GaussianNoise noise(scene.run.seed);
   const double sigma = scene.localization.noise;
+  const bool sensors_mode = scene.localization.mode == "sensors";
+  std::unique_ptr<CapsuleSensors> sensors;
+  if (sensors_mode) sensors = std::make_unique<CapsuleSensors>(scene, scene.run.seed);
   const double t_metric0 = scene.trajectory.start_time + scene.trajectory.transient;
   const double t_metric1 = trajectory->end_time();
   const double failure_time = scene.control.failure_time;
@@ -129,6 +141,8 @@ ClosedLoopResult RunClosedLoop(const Scene& scene, const ArmModel& arm, const st
   ClosedLoopResult result;
   const controller::ControlOutput* out = nullptr;
   Eigen::Vector3d p_true = Eigen::Vector3d::Constant(nan), h_true = p_true, p_meas = p_true;
+  Eigen::Vector3d h_meas = p_true;
+  double est_status = -1, est_p_error = nan, est_h_error = nan;
   controller::TrajectorySample desired;
   double lateral = nan, heading = nan, failing_since = -1;
   std::string stop;
@@ -140,14 +154,31 @@ ClosedLoopResult RunClosedLoop(const Scene& scene, const ArmModel& arm, const st
     const double t = world.time();
     p_true = world.p_WCm();
     h_true = world.X_WC().linear().col(2);
-    for (int i = 0; i < 3; ++i) p_meas[i] = p_true[i] + sigma * noise.Next();
     desired = trajectory->Sample(t);
-    controller::PoseMeasurement m;
-    m.time = t;
-    m.p_c = p_meas;
-    m.h_c = h_true;
+    controller::CapsuleMessage m;
     const Eigen::VectorXd q = world.q();
-    out = &loop.Step(m, q, desired);
+    bool has_estimate = true;
+    if (sensors_mode) {
+      sensors->Update(world);
+      m.kind = controller::CapsuleMessage::Kind::kSensors;
+      m.sensors = sensors->Frame(t);
+      out = &endpoint->Tick(m, q);
+      const controller::CapsuleEstimate* e = endpoint->estimate();
+      has_estimate = e && e->status == controller::EstimatorStatus::kOk;
+      est_status = e ? static_cast<double>(static_cast<int>(e->status)) : nan;
+      p_meas = has_estimate ? e->pose.p_c : Eigen::Vector3d::Constant(nan);
+      h_meas = has_estimate ? e->pose.h_c : Eigen::Vector3d::Constant(nan);
+    } else {
+      for (int i = 0; i < 3; ++i) p_meas[i] = p_true[i] + sigma * noise.Next();
+      h_meas = h_true;
+      m.kind = controller::CapsuleMessage::Kind::kPose;
+      m.pose.time = t;
+      m.pose.p_c = p_meas;
+      m.pose.h_c = h_true;
+      out = &endpoint->Tick(m, q);
+    }
+    est_p_error = has_estimate ? (p_meas - p_true).norm() : nan;
+    est_h_error = has_estimate ? std::atan2(h_meas.cross(h_true).norm(), h_meas.dot(h_true)) : nan;
     // the paper's metrics: true pose against the path, heading in the barrier plane
     lateral = trajectory->LateralDeviation(p_true);
     const Eigen::Vector3d h_plane(h_true.x(), h_true.y(), 0);
@@ -155,6 +186,12 @@ ClosedLoopResult RunClosedLoop(const Scene& scene, const ArmModel& arm, const st
     if (t >= t_metric0 && t <= t_metric1) {
       result.samples.lateral_m.push_back(std::abs(lateral));
       result.samples.heading_rad.push_back(heading);
+      if (has_estimate) {
+        result.samples.estimate_position_m.push_back(est_p_error);
+        result.samples.estimate_heading_rad.push_back(est_h_error);
+      } else {
+        ++result.samples.estimate_rejected_ticks;
+      }
     }
     if (IsFailing(out->status)) {
       if (failing_since < 0) failing_since = t;
@@ -173,10 +210,12 @@ ClosedLoopResult RunClosedLoop(const Scene& scene, const ArmModel& arm, const st
   const std::int64_t total_steps = std::llround(scene.run.duration / scene.physics.dt);
   const std::int64_t progress_every = std::max<std::int64_t>(1, total_steps / 100);
   options.after_step = [&](const World& world) -> std::string {
+    if (sensors) sensors->Update(world);
     result.samples.max_magnetic_force =
         std::max(result.samples.max_magnetic_force, world.magnetic_wrench().force.norm());
     result.samples.max_barrier_force =
         std::max(result.samples.max_barrier_force, world.BarrierContactForce().norm());
+    if (on_step) on_step(world);
     if (progress && world.steps() % progress_every == 0) {
       progress(static_cast<double>(world.steps()) / total_steps);
     }
@@ -187,7 +226,9 @@ ClosedLoopResult RunClosedLoop(const Scene& scene, const ArmModel& arm, const st
                         "filt_y [m]", "filt_z [m]", "des_x [m]", "des_y [m]", "des_z [m]",
                         "des_hx [1]", "des_hy [1]", "des_hz [1]", "lateral_deviation [m]",
                         "heading_error [rad]", "pred_fx [N]", "pred_fy [N]", "pred_fz [N]",
-                        "control_status [code]"}) {
+                        "control_status [code]", "est_hx [1]", "est_hy [1]", "est_hz [1]",
+                        "estimator_status [code]", "est_position_error [m]",
+                        "est_heading_error [rad]"}) {
     options.extra_columns.push_back(c);
   }
   options.extra_row = [&](std::vector<double>* row) {
@@ -199,6 +240,8 @@ ClosedLoopResult RunClosedLoop(const Scene& scene, const ArmModel& arm, const st
     row->push_back(lateral), row->push_back(heading);
     put3(out ? out->wrench.force : none);
     row->push_back(out ? StatusCode(out->status) : nan);
+    put3(h_meas);
+    row->push_back(est_status), row->push_back(est_p_error), row->push_back(est_h_error);
   };
   options.extend_summary = [&](nlohmann::json* j) {
     result.samples.simulated_time = (*j)["simulated_time_s"].get<double>();
@@ -208,7 +251,9 @@ ClosedLoopResult RunClosedLoop(const Scene& scene, const ArmModel& arm, const st
     (*j)["seed"] = scene.run.seed;
     (*j)["magnetics_model"] = magnetics::WrenchModelName(scene.magnetics.model);
     (*j)["control_model"] = magnetics::WrenchModelName(scene.control.params.model);
+    (*j)["localization_mode"] = scene.localization.mode;
     (*j)["localization_noise_m"] = sigma;
+    if (sensors_mode) (*j)["localization_method"] = scene.localization.sensors.method;
     (*j)["control_rate_Hz"] = scene.control.params.rate;
   };
   result.run = RunScene(scene, &arm, options);

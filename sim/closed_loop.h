@@ -16,15 +16,31 @@
 // population std and max. Plus the largest |magnetic force| on the capsule and |barrier contact
 // force| over all physics steps, simulated and wall time and the real-time factor.
 //
+// localization.mode sensors: instead of truth plus noise, the capsule electronics are simulated
+// (sim/capsule_sensors.h: two Hall triplets and an IMU, sampled after every physics step at their
+// rates) and the control tick sends their raw SensorFrame; the controller's estimator
+// (controller/capsule_estimator.h) turns it into the pose, and holds the arm when it cannot.
+// Sensor noise streams are derived from the seed, so the truth-noise path is unchanged.
+// summary.json gains estimate_position_error_{mean,std,max}_mm and
+// estimate_heading_error_{mean,std,max}_rad (the estimate given to the controller against the
+// truth over the metric window; truth-noise: the noisy position and the true heading) and
+// estimate_rejected_ticks.
+//
 // Extra log.csv columns (after the open-loop ones), from the last control tick:
 //   true_x/y/z [m], true_hx/hy/hz [1]   capsule magnet centre and heading (W)
-//   est_x/y/z [m]                       noisy position given to the controller
+//   est_x/y/z [m]                       position given to the controller (noisy truth, or the
+//                                       estimator's; NaN when the estimate was rejected)
 //   filt_x/y/z [m]                      the controller's filtered position
 //   des_x/y/z [m], des_hx/hy/hz [1]     desired pose
 //   lateral_deviation [m] (signed, left of the path positive), heading_error [rad]
 //   pred_fx/fy/fz [N]                   the controller's predicted force
 //   control_status [code]               0 ok, 1 singular, 2 joint-limit, 3 force-limit,
 //                                       4 weak-coupling, 5 invalid-input, 6 invalid-config
+//   est_hx/hy/hz [1]                    heading given to the controller
+//   estimator_status [code]             sensors mode: 0 ok, 1 invalid-sample, 2 saturated,
+//                                       3 weak-field, 4 singular-plane, 5 no-convergence,
+//                                       6 invalid-config; truth-noise: -1
+//   est_position_error [m], est_heading_error [rad]   estimate against the truth
 #include <cstdint>
 #include <functional>
 #include <random>
@@ -34,26 +50,12 @@
 #include <nlohmann/json.hpp>
 
 #include "controller/control_node.h"
+#include "sim/gaussian_noise.h"
 #include "sim/run_open_loop.h"
 #include "sim/scene.h"
 #include "sim/world.h"
 
 namespace capsim::sim {
-
-// Standard normal variates from std::mt19937_64 (its output is fixed by the standard) by the
-// Box-Muller transform written out here, so a seed gives the same stream on every platform
-// (std::normal_distribution's algorithm is implementation-defined).
-class GaussianNoise {
- public:
-  explicit GaussianNoise(std::uint64_t seed) : engine_(seed) {}
-  double Next();
-
- private:
-  double Uniform();  // in (0, 1]: 53 random bits
-  std::mt19937_64 engine_;
-  double spare_ = 0;
-  bool has_spare_ = false;
-};
 
 // The summary keys a scene's `expect:` may bound (also written to summary.json).
 const std::vector<const char*>& SummaryKeys();
@@ -61,6 +63,12 @@ const std::vector<const char*>& SummaryKeys();
 struct ClosedLoopSamples {
   std::vector<double> lateral_m;    // |lateral deviation| at each metric tick, m
   std::vector<double> heading_rad;  // heading error at each metric tick, rad
+  // the pose estimate the controller got against the truth, at each metric tick where there was
+  // one (sensors mode: the estimator's ok ticks): |p_est - p_true| (m) and the angle between the
+  // estimated and true headings (rad)
+  std::vector<double> estimate_position_m;
+  std::vector<double> estimate_heading_rad;
+  std::int64_t estimate_rejected_ticks = 0;  // sensors mode: metric ticks with a non-ok estimate
   double max_magnetic_force = 0;    // N
   double max_barrier_force = 0;     // N
   double simulated_time = 0;        // s
@@ -84,6 +92,9 @@ class ControllerEndpoint {
   virtual ~ControllerEndpoint() = default;
   virtual const controller::ControlOutput& Tick(const controller::CapsuleMessage& message,
                                                 const Eigen::VectorXd& q_meas) = 0;
+  // The estimator's output of the last sensors-mode tick, when the endpoint can see it (in
+  // process); nullptr otherwise.
+  virtual const controller::CapsuleEstimate* estimate() const { return nullptr; }
 };
 
 struct ClosedLoopResult {

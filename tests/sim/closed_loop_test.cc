@@ -79,7 +79,16 @@ TEST(ClosedLoopScene, BadInputRejectedAtLoadNamingTheKey) {
   EXPECT_THAT(LoadError(kSine, {"control.k_o=-0.05"}), HasSubstr("control.k_o: expected"));
   EXPECT_THAT(LoadError(kSine, {"control.damping.lambda=-1"}), HasSubstr("control.damping.lambda"));
   EXPECT_THAT(LoadError(kSine, {"control.model=exact"}), HasSubstr("control.model"));
-  EXPECT_THAT(LoadError(kSine, {"localization.mode=sensors"}), HasSubstr("localization.mode: the sensors mode"));
+  EXPECT_THAT(LoadError(kSine, {"localization.mode=gps"}),
+              HasSubstr("localization.mode: expected truth-noise or sensors, got 'gps'"));
+  EXPECT_THAT(LoadError(kSine, {"localization.sensors.method=kalman"}),
+              HasSubstr("localization.sensors.method: expected dipole-inversion or field-map"));
+  EXPECT_THAT(LoadError(kSine, {"localization.sensors.hall.noise=-1"}),
+              HasSubstr("localization.sensors.hall.noise"));
+  EXPECT_THAT(LoadError(kSine, {"localization.sensors.hall.triplets=[{position: [0, 0, 0]}]"}),
+              HasSubstr("localization.sensors.hall.triplets: expected a list of exactly two"));
+  EXPECT_THAT(LoadError(kSine, {"localization.sensors.imu.rat=100"}),
+              HasSubstr("localization.sensors.imu"));
   EXPECT_THAT(LoadError(kSine, {"expect.lateral_mean={max: 1}"}), HasSubstr("expect"));
   EXPECT_THAT(LoadError(kSine, {"trajectory.speed=0"}), HasSubstr("trajectory.speed"));
   // a sine wider than the 0.4 m plate leaves the barrier
@@ -151,6 +160,34 @@ TEST(ClosedLoopRun, ShortSineTracksWithinBoundsAndIsDeterministic) {
   EXPECT_EQ(summary["lateral_deviation_mean_mm"].get<double>(),
             ja["lateral_deviation_mean_mm"].get<double>());
   for (const ShortRun* r : {&a, &b, &c}) std::filesystem::remove_all(r->dir);
+}
+
+// The same short sine closed on the simulated sensors and the estimator. Same bounds as the
+// truth-noise run (the estimate is better than 6 mm noise, so the tracking is no worse); the
+// estimate itself within 3 mm and 0.05 rad on average of the truth (table in
+// reports/s2-sensors.md: ~0.5 mm and ~0.3 deg at rest at 100 mm; the moving capsule adds the
+// contact jitter the IMU sees), no rejected tick, deterministic, and the truth-noise run's state
+// untouched by the sensor streams.
+TEST(ClosedLoopRun, ShortSineOnTheSensorPipelineTracksAndIsDeterministic) {
+  const ShortRun a = RunShortSine({"localization.mode=sensors"}, "sa");
+  const ShortRun b = RunShortSine({"localization.mode=sensors"}, "sb");
+  ASSERT_TRUE(a.result.run.ok) << a.result.run.status;
+  EXPECT_EQ(a.result.run.state_hash, b.result.run.state_hash);
+  const nlohmann::json j = MetricsJson(a.result.samples);
+  EXPECT_EQ(a.result.samples.estimate_rejected_ticks, 0);
+  EXPECT_EQ(a.result.samples.estimate_position_m.size(), 250u);
+  EXPECT_LT(j["estimate_position_error_mean_mm"].get<double>(), 3.0);
+  EXPECT_LT(j["estimate_heading_error_mean_rad"].get<double>(), 0.05);
+  EXPECT_LT(j["lateral_deviation_mean_mm"].get<double>(), 16.0);
+  EXPECT_LT(j["lateral_deviation_max_mm"].get<double>(), 27.0);
+  EXPECT_LT(j["heading_error_mean_rad"].get<double>(), 0.15);
+  std::ifstream log(a.dir / "log.csv");
+  std::string header;
+  std::getline(log, header);
+  EXPECT_THAT(header, HasSubstr("estimator_status [code]"));
+  EXPECT_THAT(header, HasSubstr("est_position_error [m]"));
+  std::filesystem::remove_all(a.dir);
+  std::filesystem::remove_all(b.dir);
 }
 
 TEST(ClosedLoopRun, LostCouplingStopsTheRunNamingTheCauseAndKeepsTheLog) {

@@ -125,8 +125,27 @@ trajectory:                   # 0.4 m along +x from the capsule's start (0.2, 0,
   transient: 3.0              # s after start_time excluded from the metrics (start-up)
 
 localization:
-  mode: truth-noise           # true position + Gaussian noise (the sensors mode: a later issue)
-  noise: 0.006                # m per axis, the paper's 6 mm standard deviation
+  mode: truth-noise           # the paper's simulation; --set localization.mode=sensors runs the
+                              # simulated Hall triplets + IMU through the estimator instead
+  noise: 0.006                # m per axis, the paper's 6 mm standard deviation (truth-noise)
+  sensors:                    # sim/scene_section_localization.cc; figures chosen in its header
+    method: dipole-inversion  # or field-map (the paper's map search; slower)
+    map: {step: 0.002, extent: 0.3}
+    hall:                     # TMAG5273A2-like 3-axis Hall: +-266 mT, 16-bit (8.1 uT LSB)
+      triplets:               # either side of the capsule magnet, 12 mm apart along the heading
+        - {position: [0.008, 0.0, 0.006], rpy: [0.0, 0.0, 0.0]}
+        - {position: [-0.008, 0.0, -0.006], rpy: [0.0, 0.0, 3.141592653589793]}
+      range: 0.266            # T per axis (the capsule magnet alone gives ~0.2 T there)
+      noise: 1.0e-4           # T rms per axis per sample
+      bias: 5.0e-5            # T per axis left after calibration, drawn once per run
+      resolution: 8.1e-6      # T per LSB
+      rate: 100               # Hz
+    imu: {position: [0.0, 0.0, -0.008], rpy: [0.0, 0.0, 0.0], rate: 100,   # BMI160-like 6-axis IMU
+          accel_noise: 0.0125, accel_bias: 0.05, gyro_noise: 8.7e-4, gyro_bias: 8.7e-3,
+          gyro_bias_walk: 1.0e-4}
+    estimator: {min_field: 5.0e-4, max_position_std: 0.005, max_yaw_std: 0.02,
+                max_relative_residual: 0.02}
+    filter: {k_p: 2.0, k_i: 0.05, heading_gain: 1.0, mid_plane_width: 0.2, accel_gate: 0.2}
 
 # Bounds on summary.json (pooled over `capsim run --trials 4`): `capsim run` exits 1 naming each
 # bound that fails. Keys: sim/closed_loop.h SummaryKeys(); each {min: , max: }.

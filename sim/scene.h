@@ -127,9 +127,57 @@ struct TrajectorySpec {
 };
 
 // Pose feedback. truth-noise: the true capsule magnet position plus Gaussian noise, true heading.
+// The capsule electronics of the sensors mode (sim/capsule_sensors.h) and the estimator's
+// parameters (controller/capsule_estimator.h); sim/scene_section_localization.cc documents keys.
+struct HallTripletSpec {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // p_CH_C: from the capsule COM, m, C
+  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();       // triplet axes H in C, rad
+};
+struct HallSpec {
+  // the two triplets: either side of the magnet, 12 mm apart along the heading (the second turned
+  // by pi about Cz); the scenes' layout
+  HallTripletSpec triplet[2] = {
+      {Eigen::Vector3d(0.008, 0, 0.006), Eigen::Vector3d::Zero()},
+      {Eigen::Vector3d(-0.008, 0, -0.006), Eigen::Vector3d(0, 0, 3.141592653589793)}};
+  double range = 0.266;             // T per axis: readings clip here and flag saturation
+  double noise = 1e-4;              // T, 1-sigma per axis per sample (white)
+  double bias = 5e-5;               // T, 1-sigma per axis, drawn once per run (calibration residual)
+  double resolution = 8.1e-6;       // T per LSB; 0: no quantization
+  double rate = 100;                // Hz, sample rate
+};
+struct ImuSpec {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // p_CI_C, m
+  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();       // IMU axes I in C, rad
+  double rate = 100;                // Hz
+  double accel_noise = 0.0125;      // m/s^2, 1-sigma per axis per sample
+  double accel_bias = 0.05;         // m/s^2, 1-sigma per axis, drawn once
+  double gyro_noise = 8.7e-4;       // rad/s, 1-sigma per axis per sample
+  double gyro_bias = 8.7e-3;        // rad/s, 1-sigma per axis, initial value drawn once
+  double gyro_bias_walk = 1e-4;     // rad/s/sqrt(s): the bias's random-walk density
+};
+struct SensorsSpec {
+  std::string method = "dipole-inversion";  // or "field-map"
+  double map_step = 0.002;          // m, field-map grid step
+  double map_extent = 0.3;          // m, field-map rho_max = z_max
+  HallSpec hall;
+  ImuSpec imu;
+  // estimator
+  double field_noise = -1;          // T assumed per axis; < 0: hall.noise
+  double min_field = 5e-4;          // T
+  double max_position_std = 0.005;  // m
+  double max_yaw_std = 0.02;        // rad
+  double max_relative_residual = 0.02;
+  double k_p = 2.0;                 // filter, 1/s
+  double k_i = 0.05;                // filter, 1/s^2
+  double heading_gain = 1.0;
+  double mid_plane_width = 0.2;
+  double accel_gate = 0.2;
+};
+
 struct LocalizationSpec {
   std::string mode = "truth-noise";
   double noise = 0.006;             // position noise standard deviation per axis, m
+  SensorsSpec sensors;              // mode sensors
 };
 
 // Regression bounds on summary values (sim/scene_section_expect.cc).

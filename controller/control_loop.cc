@@ -113,6 +113,10 @@ std::string ValidateControlParams(const ControlParams& p, const KinematicChain& 
   }
   if (!(std::isfinite(p.k_n) && p.k_n >= 0))
     return Describe("k_n", "a finite rate >= 0 1/s", p.k_n);
+  if (!(std::isfinite(p.k_t) && p.k_t >= 0))
+    return Describe("k_t", "a finite rate >= 0 1/s", p.k_t);
+  if (std::isnan(p.min_epm_height) || p.min_epm_height == std::numeric_limits<double>::infinity())
+    return Describe("min_epm_height", "a finite height in m (or absent)", p.min_epm_height);
   if (std::isinf(p.normal_force_target))
     return Describe("normal_force_target", "a finite force in N (or absent)", p.normal_force_target);
   if (!(std::isfinite(p.singular_ratio) && p.singular_ratio > 0 && p.singular_ratio < 1))
@@ -184,6 +188,7 @@ const ControlOutput& ControlLoop::Hold(ControlStatus status, const char* message
   out_.q_dot.setZero();
   out_.w_dot_pred.setZero();
   out_.joint_limited = out_.speed_limited = out_.singular = out_.force_limited = false;
+  out_.height_limited = false;
   return out_;
 }
 
@@ -238,6 +243,10 @@ const ControlOutput& ControlLoop::Step(const PoseMeasurement& pose, const Eigen:
   }
   out_.normal_force_target = f_n_target_;
   if (params_.k_n > 0) out_.w_dot_des(2) += params_.k_n * (f_n_target_ - w.force.z());
+  if (params_.k_t > 0) {
+    out_.w_dot_des(3) -= params_.k_t * w.torque.x();  // the horizontal part of tau (world z up)
+    out_.w_dot_des(4) -= params_.k_t * w.torque.y();
+  }
 
   out_.force_limited = force_norm >= params_.max_force;
   const Eigen::Vector3d f_hat = force_norm > 0 ? Eigen::Vector3d(w.force / force_norm)
@@ -289,16 +298,38 @@ const ControlOutput& ControlLoop::Step(const PoseMeasurement& pose, const Eigen:
     }
   }
 
-  // uniform scaling to the speed limits
-  double scale = 1;
-  for (int i = 0; i < n_; ++i) {
-    const double speed = std::abs(q_dot_(i));
-    if (speed * scale > speed_limit_(i)) scale = speed_limit_(i) / speed;
-  }
-  out_.speed_limited = scale < 1;
-  if (!(scale > 0) || !q_dot_.allFinite())
+  // uniform scaling to the speed limits (a positive scale keeps every sign of J_FA q_dot)
+  const auto scale_to_speed_limits = [this]() {
+    double scale = 1;
+    for (int i = 0; i < n_; ++i) {
+      const double speed = std::abs(q_dot_(i));
+      if (speed * scale > speed_limit_(i)) scale = speed_limit_(i) / speed;
+    }
+    if (scale < 1) out_.speed_limited = true;
+    if (scale > 0) q_dot_ *= scale;
+    return scale > 0;
+  };
+  out_.speed_limited = false;
+  if (!q_dot_.allFinite() || !scale_to_speed_limits())
     return Hold(ControlStatus::kInvalidInput, "joint rate not finite");
-  q_dot_ *= scale;
+
+  // EPM height floor, on the rate the arm will really get: the vertical EPM rate
+  // v_z = J_R.row(2) q_dot may not take it below the floor within this period. Raising v_z to the
+  // floor's rate, then scaling to the speed limits again, keeps v_z >= that rate (scaling shrinks a
+  // downward rate and keeps an upward one upward).
+  out_.height_limited = false;
+  if (std::isfinite(params_.min_epm_height)) {
+    const double v_z = J_R_.row(2).dot(q_dot_);
+    const double v_z_min = (params_.min_epm_height - p_a.z()) / dt_;
+    double g_w_g = 0;
+    for (int i = 0; i < n_; ++i) g_w_g += J_R_(2, i) * w_q_inv_(i) * J_R_(2, i);
+    if (v_z < v_z_min && g_w_g > 0) {
+      for (int i = 0; i < n_; ++i) q_dot_(i) += (v_z_min - v_z) * w_q_inv_(i) * J_R_(2, i) / g_w_g;
+      out_.height_limited = true;
+      if (!q_dot_.allFinite() || !scale_to_speed_limits())
+        return Hold(ControlStatus::kInvalidInput, "joint rate not finite");
+    }
+  }
 
   q_next_ = out_.q_cmd + dt_ * q_dot_;
   out_.joint_limited = false;

@@ -4,6 +4,7 @@
 //   e_p = p_des - p_c (world-z part zeroed),  e_o = h_c x h_des
 //   w_dot_des = [k_p e_p; k_o e_o]                                            (eq. 19)
 //   w_dot_des_z += k_n (f_n_target - f_z)                 (normal-force hold, see below)
+//   tau_dot_des += -k_t (tau - (tau . z) z)               (flat-capsule torque hold, see below)
 //   x_dot = w_dot_des - J_F [v; 0; h_dot]                 (motion feed-forward, eq. 22)
 //   q_dot = J_FA^# x_dot + (I - J_FA^+ J_FA) k_null W_J (q_des - q)          (eqs. 25-28)
 // with J_FA^# the weighted damped inverse (task weights W_x, Chan-Dubey joint weights W_q), then
@@ -18,6 +19,14 @@
 // damped steps let it drift: in the sine experiment the EPM sank 3 cm in 10 s, the attraction grew
 // from 3 N to 20 N and friction with it. With k_n > 0 the f_z row regulates the predicted normal
 // force to f_n_target (N; NaN: the value at the first step) at the rate k_n (1/s).
+// Torque hold (an addition): the torque rows only command rates from the heading error, so the
+// horizontal (pitch) torque drifts unseen while the capsule lies flat against the barrier, whose
+// contact resists it, until it exceeds the contact's restoring moment and the capsule tips up
+// (seen in the sine with k_p = 60: the capsule stood on end in the 30 mm gap). With k_t > 0 the
+// horizontal part of the predicted torque is regulated to zero at the rate k_t (1/s): the capsule
+// is kept in the EPM's mid-plane, where the field is horizontal, and yaw alone turns it.
+// EPM height floor: when the step would take the EPM centre below min_epm_height, the smallest
+// W_q-weighted change of q_dot makes its vertical rate land it on the floor (never below).
 // Feed-forward source (eq. 22): the paper uses the capsule's estimated rates; with 6 mm position
 // noise at 100 Hz that estimate is mostly noise, so the desired path's rates (exact, noise-free)
 // may be fed forward instead: the EPM moves along with where the capsule should be.
@@ -93,6 +102,10 @@ struct ControlParams {
   double feed_forward_gain = 1;       // scale of the capsule-motion term, [0, 1]
   FeedForwardSource feed_forward_source = FeedForwardSource::kEstimate;
   double k_n = 0;                     // normal-force hold rate, 1/s, >= 0 (0: the paper's f_z_dot = 0)
+  double k_t = 0;                     // horizontal-torque hold rate, 1/s, >= 0 (0: the paper)
+  // lowest allowed height (world z) of the EPM centre, m: the arm carries no colliders, so this is
+  // what keeps the EPM out of the barrier and the patient. -inf: no limit.
+  double min_epm_height = -std::numeric_limits<double>::infinity();
   double normal_force_target = std::numeric_limits<double>::quiet_NaN();  // N; NaN: first step's f_z
   double singular_ratio = 1e-4;       // (0, 1): threshold on s_task_min / s_max of weighted J_FA
   double min_coupling_force = 0;      // N, >= 0
@@ -120,6 +133,7 @@ struct ControlOutput {
   bool speed_limited = false;       // q_dot was scaled down to the speed limits
   bool singular = false;
   bool force_limited = false;
+  bool height_limited = false;      // the EPM's downward rate was cut at control.min_epm_height
   FilteredPose pose;                // filtered capsule pose used this step
   magnetics::Wrench wrench{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  // predicted, W
   Eigen::Vector3d e_p = Eigen::Vector3d::Zero();  // m, W

@@ -17,6 +17,8 @@
 //     feed_forward_source: estimate # estimate (the paper: filtered capsule rates) | desired (path rates)
 //     normal_force: {gain: 2, target: 3}   # f_z hold: rate 1/s (0: off, the paper), target N
 //                                   # (absent: the force at the first control step)
+//     min_epm_height: 0.09          # m: the EPM centre never goes lower (the arm has no colliders)
+//     torque_hold: {gain: 2}        # horizontal torque regulated to 0 at this rate, 1/s (0: off)
 //     max_force: 5                  # N: the EPM motion may not raise |f| above it
 //     min_coupling_force: 0.02      # N: below it the coupling counts as lost (hold)
 //     max_coupling_distance: 0.2    # m: |p_c - p_a| above it counts as lost (hold)
@@ -44,6 +46,7 @@ YAML::Node BlameNode(MapReader& r, const std::string& message, std::string* key)
   *key = message.substr(prefix.size(), end - prefix.size());
   if (*key == "w_x") *key = "task_weights";
   if (*key == "k_n" || *key == "normal_force_target") *key = "normal_force";
+  if (*key == "k_t") *key = "torque_hold";
   if (*key == "filter" || *key == "damping" || *key == "posture" || *key == "task_weights" ||
       r.node()[*key].IsDefined()) {
     return r.At(*key);
@@ -134,7 +137,13 @@ void ParseControlSection(const scene_yaml::SourceInfo& src, const YAML::Node& no
     nf.Read("target", &p.normal_force_target, Range::Any());
     nf.Finish();
   }
+  {
+    MapReader th = r.Map("torque_hold");
+    th.Read("gain", &p.k_t, Range::NonNegative());
+    th.Finish();
+  }
   r.Read("max_force", &p.max_force, Range::Positive());
+  r.Read("min_epm_height", &p.min_epm_height, Range::Any());
   r.Read("min_coupling_force", &p.min_coupling_force, Range::NonNegative());
   r.Read("max_coupling_distance", &p.max_coupling_distance, Range::Positive());
   r.Read("singular_ratio", &p.singular_ratio, Range::Closed(1e-12, 0.5));

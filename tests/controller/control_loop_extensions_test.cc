@@ -129,6 +129,64 @@ TEST_P(ControlLoopExtensions, FeedForwardSourceSelectsWhichRatesAreFed) {
   EXPECT_FALSE(ParseFeedForwardSource("path", &parsed));
 }
 
+// Torque hold: with the capsule 1 cm along its heading from below the EPM the field there has a
+// vertical part and the torque a horizontal (pitch) one. k_t = 0 (the paper) commands nothing for
+// it at zero heading error; k_t > 0 commands -k_t tau_xy exactly, and the step reduces it.
+TEST_P(ControlLoopExtensions, TorqueHoldDrivesHorizontalTorqueToZero) {
+  const Eigen::Vector3d p_c = nominal_.p_c + 0.01 * nominal_.h_c;
+  const TrajectorySample here = AtRest(p_c, nominal_.h_c);
+  ControlParams p = Params(GetParam());
+  p.k_t = 3;
+  ControlLoop loop(p, nominal_.chain, magnetics::MagnetPair());
+  const ControlOutput& out = loop.Step(Pose(0, p_c, nominal_.h_c), nominal_.q, here);
+  ASSERT_EQ(out.status, ControlStatus::kOk) << out.message;
+  const Eigen::Vector2d tau_xy = out.wrench.torque.head<2>();
+  ASSERT_GT(tau_xy.norm(), 1e-3);  // N m: a real pitch torque to hold (about 0.025 N m)
+  EXPECT_LT((out.w_dot_des.segment<2>(3) - (p.k_o * out.e_o.head<2>() - 3 * tau_xy)).norm(),
+            1e-12);
+  EXPECT_LT(out.w_dot_pred.segment<2>(3).dot(tau_xy), 0.0);
+  ControlParams bad = p;
+  bad.k_t = -1;
+  EXPECT_THAT(ValidateControlParams(bad, nominal_.chain, magnetics::MagnetPair()),
+              HasSubstr("control.k_t"));
+}
+
+// Height floor: asked for 5 N more attraction (the EPM must come down), the loop lands the EPM on a
+// floor set halfway down its unconstrained step instead of passing it (the floor is met to first
+// order: the joint step is ~1e-2 rad, so the remainder is ~1e-2 of the step; bound 2 %), and does
+// nothing with a floor below the step.
+TEST_P(ControlLoopExtensions, EpmHeightFloorStopsTheDescent) {
+  const TrajectorySample here = AtRest(nominal_.p_c, nominal_.h_c);
+  const double z0 = CalcEpmPose(nominal_.chain, nominal_.q).translation().z();
+  ControlParams p = Params(GetParam());
+  p.k_n = 50;
+  ControlLoop probe(p, nominal_.chain, magnetics::MagnetPair());
+  const ControlOutput& free_step = probe.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q, here);
+  p.normal_force_target = free_step.wrench.force.z() + 5;
+  ControlLoop unconstrained(p, nominal_.chain, magnetics::MagnetPair());
+  const double z_free = CalcEpmPose(nominal_.chain,
+                                    unconstrained.Step(Pose(0, nominal_.p_c, nominal_.h_c),
+                                                       nominal_.q, here).q_cmd).translation().z();
+  ASSERT_LT(z_free, z0 - 1e-6);  // it does come down
+  for (double floor : {0.5 * (z0 + z_free), z_free - 1e-3}) {
+    p.min_epm_height = floor;
+    ControlLoop loop(p, nominal_.chain, magnetics::MagnetPair());
+    const ControlOutput& out = loop.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q, here);
+    const double z1 = CalcEpmPose(nominal_.chain, out.q_cmd).translation().z();
+    if (floor > z_free) {
+      EXPECT_TRUE(out.height_limited);
+      EXPECT_NEAR(z1, floor, 0.02 * (z0 - z_free));
+    } else {
+      EXPECT_FALSE(out.height_limited);
+      EXPECT_EQ(z1, z_free);
+    }
+  }
+  ControlParams bad = Params(GetParam());
+  bad.min_epm_height = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THAT(ValidateControlParams(bad, nominal_.chain, magnetics::MagnetPair()),
+              HasSubstr("control.min_epm_height"));
+}
+
 INSTANTIATE_TEST_SUITE_P(BothModels, ControlLoopExtensions,
                          ::testing::Values(WrenchModel::kDipole, WrenchModel::kExactPoint));
 

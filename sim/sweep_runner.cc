@@ -24,6 +24,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sim/closed_loop.h"
+#include "sim/scene_loader.h"
+
 namespace capsim::sim {
 namespace {
 
@@ -106,8 +109,17 @@ Row BaseRow(const SweepPlan& plan, const SweepRun& run) {
   return r;
 }
 
+// The `expect:` bounds a run's summary fails, as `capsim run` checks them (closed loop only; the
+// scene with the run's overrides, validated when the plan was made).
+std::vector<std::string> FailedBounds(const SweepPlan& plan, const SweepRun& run,
+                                      const nlohmann::json& summary) {
+  const Scene scene = LoadScene(plan.scene_path, run.overrides);
+  if (scene.trajectory.type == TrajectorySpec::Type::kNone) return {};
+  return CheckExpect(scene, summary);
+}
+
 // The row of a complete run (summary.json present); false if it is not complete.
-bool CompleteRow(const fs::path& dir, Row* row) {
+bool CompleteRow(const SweepPlan& plan, const SweepRun& run, const fs::path& dir, Row* row) {
   const fs::path summary = dir / "summary.json";
   if (!fs::exists(summary)) return false;
   nlohmann::json j = nlohmann::json::parse(ReadText(summary), nullptr, false);
@@ -115,6 +127,15 @@ bool CompleteRow(const fs::path& dir, Row* row) {
   const bool ok = j.value("ok", false);
   (*row)["status"] = ok ? "ok" : "failed";
   (*row)["message"] = ok ? "" : j.value("status", std::string("not ok"));
+  if (ok) {
+    const std::vector<std::string> failed = FailedBounds(plan, run, j);
+    if (!failed.empty()) {
+      std::string message;
+      for (const std::string& f : failed) message += (message.empty() ? "" : "; ") + f;
+      (*row)["status"] = "expect-failed";
+      (*row)["message"] = message;
+    }
+  }
   j.erase("status");
   j.erase("seed");  // the row's own seed column
   Flatten(j, "", row);
@@ -195,6 +216,13 @@ nlohmann::json ReadSweepJson(const fs::path& dir) {
 
 }  // namespace
 
+void SweepCounts::Add(const std::string& status) {
+  if (status == "ok") ++ok;
+  else if (status == "failed") ++failed;
+  else if (status == "expect-failed") ++expect_failed;
+  else ++error;
+}
+
 bool IsTimingColumn(const std::string& name) {
   return name == "wall_time_s" || name == "real_time_factor";
 }
@@ -258,9 +286,9 @@ SweepCounts RunSweep(const SweepPlan& plan, const SweepOptions& options) {
     const SweepRun run = plan.Run(mine[k]);
     rows[k] = BaseRow(plan, run);
     const fs::path rd = dir / "runs" / std::to_string(run.index);
-    if (CompleteRow(rd, &rows[k])) {
+    if (CompleteRow(plan, run, rd, &rows[k])) {
       ++counts.skipped;
-      (rows[k]["status"] == "ok" ? counts.ok : counts.failed)++;
+      counts.Add(rows[k]["status"]);
     } else {
       fs::remove_all(rd);  // a half-done run from an interrupted start
       todo.push_back(k);
@@ -278,17 +306,16 @@ SweepCounts RunSweep(const SweepPlan& plan, const SweepOptions& options) {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const size_t left = todo.size() - done_now;
     const double eta = elapsed / done_now * left;
-    const int done = counts.ok + counts.failed + counts.error;
+    const int done = counts.ok + counts.NotOk();
     if (tty) {
       const int width = 30, filled = counts.total ? width * done / counts.total : width;
       std::fprintf(stderr, "\r[%s%s] %d/%d runs, %d failed, %s left ", std::string(filled, '#').c_str(),
                    std::string(width - filled, ' ').c_str(), done, counts.total,
-                   counts.failed + counts.error, Clock(eta).c_str());
+                   counts.NotOk(), Clock(eta).c_str());
       if (left == 0) std::fprintf(stderr, "\n");
     } else {
       std::fprintf(stderr, "sweep: run %s %s; %d/%d done, %d failed, %s left\n", r.at("index").c_str(),
-                   r.at("status").c_str(), done, counts.total, counts.failed + counts.error,
-                   Clock(eta).c_str());
+                   r.at("status").c_str(), done, counts.total, counts.NotOk(), Clock(eta).c_str());
     }
     std::fflush(stderr);
   };
@@ -307,7 +334,7 @@ SweepCounts RunSweep(const SweepPlan& plan, const SweepOptions& options) {
                                          std::to_string(run.seed), "--trials", "1"};
         for (const std::string& o : run.overrides) args.insert(args.end(), {"--set", o});
         const int status = RunChild(options.exe, args, rd);
-        if (!CompleteRow(rd, &row)) {
+        if (!CompleteRow(plan, run, rd, &row)) {
           row["status"] = "error";
           std::string msg = LastLine(ReadText(rd / "capsim.err"));
           if (status < 0) msg = "cannot start " + options.exe;
@@ -323,8 +350,7 @@ SweepCounts RunSweep(const SweepPlan& plan, const SweepOptions& options) {
       }
       std::lock_guard<std::mutex> g(mu);
       rows[k] = row;
-      const std::string& s = row["status"];
-      (s == "ok" ? counts.ok : s == "failed" ? counts.failed : counts.error)++;
+      counts.Add(row["status"]);
       try {
         WriteAtomic(dir / "sweep.csv", CsvText(fixed, rows));
       } catch (...) {

@@ -8,13 +8,17 @@
 // Files of DIR:
 //   sweep.json       the plan: identity, scene, axes and values, trials, base seed, shard, columns
 //   sweep.csv        one row per run of the shard, ascending index, rewritten (tmp + rename) after
-//                    every run: index, trial, seed, one column per axis, status (ok | failed | error |
-//                    pending), message, then every summary.json figure (nested keys joined by '.',
+//                    every run: index, trial, seed, one column per axis, status (ok | failed |
+//                    expect-failed | error | pending), message, then every summary.json figure
+//                    (nested keys joined by '.',
 //                    sorted by name; wall_time_s and real_time_factor are the only timing columns)
 //   runs/<index>/    log.csv, summary.json (as `capsim run` writes them), capsim.out, capsim.err
 // A run is complete when runs/<index>/summary.json exists (the run loop writes it by tmp + rename);
 // starting the same sweep again skips complete runs, deletes and redoes the others. A run whose
-// summary says not ok is "failed" (message: its status); a child that exits without a summary
+// summary says not ok is "failed" (message: its status); a closed-loop run that ran to its end but
+// fails one of the scene's `expect:` bounds (checked here on its summary.json with the same
+// sim::CheckExpect as `capsim run`, so a resumed sweep judges it the same) is "expect-failed"
+// (message: every failed bound, "; "-separated); a child that exits without a summary
 // (a parameter combination the loader rejects, a crash) is "error" (message: its last stderr line)
 // and is redone on resume. Neither stops the sweep.
 #include <string>
@@ -33,7 +37,9 @@ struct SweepOptions {
 struct SweepCounts {
   int total = 0;    // runs of this shard
   int skipped = 0;  // complete before this start
-  int ok = 0, failed = 0, error = 0;
+  int ok = 0, failed = 0, expect_failed = 0, error = 0;
+  void Add(const std::string& status);  // counts one row's status
+  int NotOk() const { return failed + expect_failed + error; }
 };
 
 // Throws SceneError (bad input, before any run) if DIR holds a different sweep or shard, or is in

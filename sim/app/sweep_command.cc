@@ -2,6 +2,8 @@
 // `capsim sweep merge DIR... --out DIR` and `capsim sweep plot DIR --x KEY --out FILE.png`
 // (issue 7; planning sim/sweep_plan.h, running and merging sim/sweep_runner.h). Everything is
 // validated before the first run: bad input is one line on stderr, exit code 2, no run folder.
+// Exit codes of `capsim sweep`: 0 every run of the shard ok; 1 every run was made (and recorded in
+// sweep.csv) but at least one is failed, expect-failed or error; 2 bad input, before any run.
 #include <unistd.h>
 
 #include <algorithm>
@@ -59,10 +61,17 @@ void Sweep(const SweepArgs& args) {
   } catch (const sim::SceneError& e) {
     throw UsageError(e.what());
   }
-  std::printf("sweep %s shard %d/%d: %d runs (%d already complete): %d ok, %d failed, %d error\n",
+  std::printf("sweep %s shard %d/%d: %d runs (%d already complete): %d ok, %d failed, "
+              "%d expect-failed, %d error\n",
               plan.identity.c_str(), plan.shard_index, plan.shard_count, counts.total,
-              counts.skipped, counts.ok, counts.failed, counts.error);
+              counts.skipped, counts.ok, counts.failed, counts.expect_failed, counts.error);
   std::printf("wrote %s\n", (fs::path(args.out) / "sweep.csv").string().c_str());
+  std::fflush(stdout);
+  if (counts.NotOk() > 0) {
+    throw RunFailure(std::to_string(counts.NotOk()) + " of " + std::to_string(counts.total) +
+                     " runs not ok (status and message in " +
+                     (fs::path(args.out) / "sweep.csv").string() + ")");
+  }
 }
 
 struct PlotArgs {
@@ -71,12 +80,16 @@ struct PlotArgs {
   bool logx = false;
 };
 
-// Column `y` of the ok rows by x value: {x -> values}. Uses `col`, which must exist.
+// Runs that ran to their end: ok, or expect-failed (their figures are whole; a bound missed is a
+// result worth plotting). Failed (stopped) and error runs are left out.
+bool Plotted(const std::string& status) { return status == "ok" || status == "expect-failed"; }
+
+// Column `y` of the plotted rows by x value: {x -> values}. Uses `col`, which must exist.
 std::map<double, std::vector<double>> Group(const std::vector<std::vector<std::string>>& csv,
                                             size_t xcol, size_t col, size_t status) {
   std::map<double, std::vector<double>> g;
   for (size_t r = 1; r < csv.size(); ++r) {
-    if (csv[r].size() <= std::max({xcol, col, status}) || csv[r][status] != "ok") continue;
+    if (csv[r].size() <= std::max({xcol, col, status}) || !Plotted(csv[r][status])) continue;
     char* end = nullptr;
     const double x = std::strtod(csv[r][xcol].c_str(), &end);
     const double v = std::strtod(csv[r][col].c_str(), nullptr);
@@ -123,7 +136,7 @@ void Plot(const PlotArgs& args) {
     render::PlotSpec spec;
     spec.width = 900;
     spec.height = 450;
-    spec.title = y + " against " + args.x + " (ok runs; mean and max over trials)";
+    spec.title = y + " against " + args.x + " (runs that ran to the end; mean and max over trials)";
     spec.x_label = args.logx ? "log10 " + args.x : args.x;
     spec.y_label = unit.empty() ? y : y + " (" + unit + ")";
     const auto means = Group(csv, xcol, mean_col, status), maxes = Group(csv, xcol, max_col, status);
@@ -142,7 +155,7 @@ void Plot(const PlotArgs& args) {
       sx.x.push_back(args.logx ? std::log10(x) : x);
       sx.y.push_back(*std::max_element(v.begin(), v.end()));
     }
-    if (sm.x.empty()) throw UsageError(args.dir + "/sweep.csv: no ok run to plot");
+    if (sm.x.empty()) throw UsageError(args.dir + "/sweep.csv: no run that ran to its end (ok or expect-failed) to plot");
     spec.series = {sm, sx};
     specs.push_back(spec);
   }

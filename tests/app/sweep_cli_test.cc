@@ -1,8 +1,9 @@
 // End-to-end tests of `capsim sweep` (issue 7) on short open-loop drag runs (run.duration 0.1 s):
 // --jobs 1 and 2 give the same sweep.csv, equal to the same runs made one by one with `capsim run`;
 // a sweep killed with SIGKILL and started again equals an uninterrupted one; a failing run is
-// recorded and the sweep goes on; bad input exits 2 before any run; shards merge into the full
-// sweep, shards of different sweeps or a missing shard do not.
+// recorded and the sweep goes on (then exits 1); a closed-loop run missing an `expect:` bound is
+// "expect-failed"; bad input exits 2 before any run; shards merge into the full sweep, shards of
+// different sweeps or a missing shard do not.
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -132,6 +133,18 @@ TEST(SweepCli, SameCsvWithOneOrTwoJobsAndEqualToSingleRuns) {
     ASSERT_EQ(single.exit_code, 0) << single.err;
     const auto j = nlohmann::json::parse(ReadAll(one + "/summary.json"));
     EXPECT_EQ(j["state_hash"].get<std::string>(), csv[r][hash]);
+    // and every other summary figure but the timing ones, as the sweep writes it (numbers as JSON)
+    int compared = 0;
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (sim::IsTimingColumn(it.key()) || it.key() == "status" || it.key() == "seed" ||
+          it.value().is_object()) {
+        continue;
+      }
+      const std::string cell = it.value().is_string() ? it.value().get<std::string>() : it.value().dump();
+      EXPECT_EQ(csv[r][Column(csv, it.key())], cell) << it.key();
+      ++compared;
+    }
+    EXPECT_GE(compared, 5);
     stiffness_seen.push_back(csv[r][stiff]);
   }
   // first --set varies slowest
@@ -187,7 +200,9 @@ TEST(SweepCli, FailingRunIsRecordedAndTheSweepGoesOn) {
   // reaches the world's blow-up speed within the first steps.
   const RunResult r = Capsim({"sweep", Drag(), "--out", a, "--set", "run.duration=0.1", "--set",
                               "capsule.mass=0.012,1e-7", "--jobs", "2"});
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // every run made and recorded, then exit 1: not all ok
+  ASSERT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("1 of 2 runs not ok"));
   const auto csv = sim::ReadSweepCsv(a + "/sweep.csv");
   ASSERT_EQ(csv.size(), 3u);
   const size_t st = Column(csv, "status"), msg = Column(csv, "message");
@@ -195,6 +210,39 @@ TEST(SweepCli, FailingRunIsRecordedAndTheSweepGoesOn) {
   EXPECT_NE(csv[2][st], "ok");
   EXPECT_FALSE(csv[2][msg].empty());
   EXPECT_THAT(r.out, HasSubstr("1 ok"));
+}
+
+// A closed-loop run that ends normally but misses a scene `expect:` bound is "expect-failed",
+// with the bound in the message, the same bound `capsim run` names; it counts as not ok.
+TEST(SweepCli, ExpectBoundFailureIsItsOwnStatus) {
+  const std::string a = Temp("expect");
+  const std::string sine = std::string(CAPSIM_SOURCE_DIR) + "/scenes/sine.yaml";
+  const std::vector<std::string> fixed = {"--set", "tether.links=10", "--set",
+                                          "expect={simulated_time_s: {max: 0.15}}"};
+  std::vector<std::string> args = {"sweep", sine, "--out", a, "--set", "run.duration=0.1,0.2"};
+  args.insert(args.end(), fixed.begin(), fixed.end());
+  const RunResult r = Capsim(args);
+  ASSERT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("1 ok, 0 failed, 1 expect-failed, 0 error"));
+  const auto csv = sim::ReadSweepCsv(a + "/sweep.csv");
+  ASSERT_EQ(csv.size(), 3u);
+  const size_t st = Column(csv, "status"), msg = Column(csv, "message");
+  EXPECT_EQ(csv[1][st], "ok");
+  EXPECT_EQ(csv[1][msg], "");
+  EXPECT_EQ(csv[2][st], "expect-failed");
+  EXPECT_THAT(csv[2][msg], HasSubstr("expect.simulated_time_s: 0.2 > max 0.15"));
+  // resuming re-judges complete runs the same way
+  const RunResult again = Capsim(args);
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_THAT(again.out, HasSubstr("(2 already complete): 1 ok, 0 failed, 1 expect-failed"));
+  // `capsim run` of that run fails the same bound
+  const std::string one = Temp("expect_one");
+  std::vector<std::string> run = {"run", sine, "--out", one, "--trials", "1", "--set",
+                                  "run.duration=0.2"};
+  run.insert(run.end(), fixed.begin(), fixed.end());
+  const RunResult single = Capsim(run);
+  EXPECT_EQ(single.exit_code, 1);
+  EXPECT_THAT(single.err, HasSubstr("expect.simulated_time_s: 0.2 > max 0.15"));
 }
 
 TEST(SweepCli, BadInputExitsTwoBeforeAnyRun) {

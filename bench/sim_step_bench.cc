@@ -1,12 +1,20 @@
-// Physics step cost: us per World::Step for tethers of 10, 20, 40, 80 links lying on the floor
-// under the barrier plate of scenes/drag.yaml (capsule pressed against the plate), with and
-// without the arm; and the real-time factor of 1 s of the drag scene. Report medians:
+// Physics step cost: us per World::Step for tethers of 10, 20, 40, 80 links (20 mm each) in the
+// geometry of scenes/drag.yaml, with and without the arm, in two placements:
+//   floor:   tether and capsule lying on the floor (EPM weakened below the capsule's weight);
+//   barrier: tether on the floor, capsule pressed against the barrier plate by the EPM (the drag
+//            scene's start);
+// and the real-time factor of the drag scene (its first second: settling against the plate, then
+// the start of the drag). Medians:
 //   sim_step_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// Extra scene overrides for experiments (solver settings, dt ...): CAPSIM_BENCH_SET="k=v;k=v".
+#include <cstdlib>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 
+#include "sim/run_open_loop.h"
 #include "sim/scene_chain.h"
 #include "sim/scene_loader.h"
 #include "sim/world.h"
@@ -21,45 +29,94 @@ std::string DragPath() {
   return here.substr(0, here.rfind('/')) + "/../scenes/drag.yaml";
 }
 
-Scene DragScene(int links) {
+std::vector<std::string> ExtraOverrides() {
+  std::vector<std::string> out;
+  const char* env = std::getenv("CAPSIM_BENCH_SET");
+  if (!env) return out;
+  std::string s = env;
+  for (std::size_t start = 0; start <= s.size();) {
+    const std::size_t end = std::min(s.find(';', start), s.size());
+    if (end > start) out.push_back(s.substr(start, end - start));
+    start = end + 1;
+  }
+  return out;
+}
+
+Scene StepScene(int links, bool on_floor) {
   // keep the tether's link length at 20 mm: the root moves back with the length.
   const double length = 0.02 * links;
-  return capsim::sim::LoadScene(DragPath(), {"tether.links=" + std::to_string(links),
-                                       "tether.length=" + std::to_string(length),
-                                       "tether.anchor.position=[" + std::to_string(0.189 - length) + ", 0.0, 0.020]"});
+  // tether axis in line with the capsule's: the capsule on the floor (z = radius) or at the plate;
+  // the tether falls onto the floor during the settling steps.
+  const double z_tether = on_floor ? 0.010 : 0.020;
+  std::vector<std::string> set = {
+      "tether.links=" + std::to_string(links), "tether.length=" + std::to_string(length),
+      "tether.anchor.position=[" + std::to_string(0.189 - length) + ", 0.0, " + std::to_string(z_tether) + "]"};
+  if (on_floor) {
+    // the capsule's rear end stays at the tether end; 0.05 T leaves ~0.1 N of pull (< 0.12 N weight)
+    set.push_back("capsule.initial.position=[0.2, 0.0, " + std::to_string(z_tether) + "]");
+    set.push_back("epm.remanence=0.05");
+  }
+  for (const std::string& e : ExtraOverrides()) set.push_back(e);
+  return capsim::sim::LoadScene(DragPath(), set);
 }
 
 void BM_Step(benchmark::State& state) {
   const int links = static_cast<int>(state.range(0));
   const bool with_arm = state.range(1) != 0;
-  const Scene scene = DragScene(links);
+  const bool on_floor = state.range(2) == 0;
+  const Scene scene = StepScene(links, on_floor);
   std::unique_ptr<capsim::sim::ArmModel> arm;
   if (with_arm) {
     arm = std::make_unique<capsim::sim::ArmModel>();
     arm->chain = capsim::sim::LoadSceneChain(scene);
   }
   capsim::sim::World world(scene, arm.get());
-  for (int i = 0; i < 200; ++i) world.Step();  // settle onto floor and plate: contacts exist
+  for (int i = 0; i < 300; ++i) {  // settle: the contacts exist
+    const auto r = world.Step();
+    if (!r.ok()) {
+      state.SkipWithError(r.message.c_str());
+      return;
+    }
+  }
+  long contacts = 0;
   for (auto _ : state) {
     const auto r = world.Step();
-    if (!r.ok()) state.SkipWithError(r.message.c_str());
+    if (!r.ok()) {
+      state.SkipWithError(r.message.c_str());
+      break;
+    }
+    contacts += world.ContactPoints();
   }
+  state.SetLabel(on_floor ? "floor" : "barrier");
   state.counters["us_per_step"] = benchmark::Counter(
       static_cast<double>(state.iterations()) * 1e-6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["contacts"] = static_cast<double>(contacts) / std::max<benchmark::IterationCount>(state.iterations(), 1);
 }
-BENCHMARK(BM_Step)->ArgsProduct({{10, 20, 40, 80}, {0, 1}})->Unit(benchmark::kMicrosecond)->MinTime(0.2);
+// args: links, arm (0/1), placement (0 floor, 1 barrier)
+BENCHMARK(BM_Step)->ArgsProduct({{10, 20, 40, 80}, {0, 1}, {0, 1}})->Unit(benchmark::kMicrosecond)->MinTime(0.2);
 
 void BM_DragRealTimeFactor(benchmark::State& state) {
-  const Scene scene = capsim::sim::LoadScene(DragPath());
+  std::vector<std::string> set = ExtraOverrides();
+  const Scene scene = capsim::sim::LoadScene(DragPath(), set);
   capsim::sim::ArmModel arm;
   arm.chain = capsim::sim::LoadSceneChain(scene);
-  const int steps = static_cast<int>(1.0 / scene.physics.dt);
+  const double seconds = 2.0;  // 1 s settling + 1 s of the drag
+  const int steps = static_cast<int>(seconds / scene.physics.dt);
+  const capsim::sim::ScriptHook script(scene, arm.chain);  // the scene's EPM path, solved by IK
   for (auto _ : state) {
     capsim::sim::World world(scene, &arm);
-    for (int i = 0; i < steps; ++i) world.Step();
+    for (int i = 0; i < steps; ++i) {
+      world.SetJointTargets(script(world.time()));
+      const auto r = world.Step();
+      if (!r.ok()) {
+        state.SkipWithError(r.message.c_str());
+        break;
+      }
+    }
   }
-  // one iteration simulates 1 s: the rate of iterations is the real-time factor.
-  state.counters["real_time_factor"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  // one iteration simulates `seconds`: the rate of iterations times that is the real-time factor.
+  state.counters["real_time_factor"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * seconds, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_DragRealTimeFactor)->Unit(benchmark::kSecond)->Iterations(1);
 

@@ -304,6 +304,32 @@ Eigen::Vector3d World::CapsuleContactForce() const {
   return ContactForceOn(tether_->capsule_collider(), false);
 }
 
+int World::ContactPoints() const {
+  int points = 0;
+  btDispatcher* dispatcher = bt_->world->getDispatcher();
+  for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+    for (int c = 0; c < manifold->getNumContacts(); ++c)
+      if (manifold->getContactPoint(c).getDistance() <= manifold->getContactProcessingThreshold()) ++points;
+  }
+  return points;
+}
+
+double World::MaxBarrierPenetration() const {
+  double depth = 0;
+  btDispatcher* dispatcher = bt_->world->getDispatcher();
+  for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+    const bool barrier =
+        std::find(barrier_objects_.begin(), barrier_objects_.end(), manifold->getBody0()) != barrier_objects_.end() ||
+        std::find(barrier_objects_.begin(), barrier_objects_.end(), manifold->getBody1()) != barrier_objects_.end();
+    if (!barrier) continue;
+    for (int c = 0; c < manifold->getNumContacts(); ++c)
+      depth = std::max(depth, -static_cast<double>(manifold->getContactPoint(c).getDistance()));
+  }
+  return depth;
+}
+
 TetherEnergy World::Energy() const {
   TetherEnergy e;
   e.kinetic = tether_->KineticEnergy();

@@ -96,6 +96,12 @@ class World {
   // Same, exerted by the capsule alone on barriers and floor (N, W).
   Eigen::Vector3d CapsuleContactForce() const;
   TetherEnergy Energy() const;
+  // Manifold points within the contact threshold after the last step (each gives one normal and two
+  // friction rows to the solver).
+  int ContactPoints() const;
+  // Deepest penetration of the tether or capsule into any barrier in the last step's contacts, m
+  // (0 when nothing penetrates).
+  double MaxBarrierPenetration() const;
   // FNV-1a over the bit patterns of every coordinate and rate (tether, capsule, arm) and the time.
   std::uint64_t StateHash() const;
 

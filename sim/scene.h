@@ -37,6 +37,7 @@ struct ArmSpec {
 struct CapsuleSpec {
   double radius = 0.010;            // shell radius, m (20 mm diameter)
   double length = 0.022;            // shell length including rounded ends, m
+  double end_radius = -1;           // rounding of the ends, m, (0, radius]; absent (< 0): radius (hemispheres)
   double mass = 0.005;              // kg
   Eigen::Vector3d inertia = Eigen::Vector3d::Zero();  // principal moments about the COM in C, kg m^2; zero: solid capsule
   Eigen::Vector3d magnet_offset = Eigen::Vector3d::Zero();  // p_CcmCm_C: magnet centre from COM, m

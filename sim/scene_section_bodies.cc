@@ -33,6 +33,11 @@ void ParseCapsuleSection(const scene_yaml::SourceInfo& src, const YAML::Node& no
   r.Read("radius", &c.radius, Range::LeftOpen(0, 0.5));
   r.Read("length", &c.length, Range::LeftOpen(0, 1));
   r.Read("mass", &c.mass, Range::LeftOpen(0, 100));
+  if (r.Read("end_radius", &c.end_radius, Range::LeftOpen(0, 0.5)) && c.end_radius > c.radius) {
+    r.Fail("end_radius", "expected at most capsule.radius = " + Num(c.radius) + " m, got " +
+                             Num(c.end_radius));
+  }
+  if (c.end_radius < 0) c.end_radius = c.radius;
   r.Read("inertia", &c.inertia, Range::NonNegative());
   r.Read("magnet_offset", &c.magnet_offset, Range::Any());
   MapReader magnet = r.Map("magnet");

@@ -120,6 +120,7 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
   tether::CapsuleBody cb;
   cb.radius = scene.capsule.radius;
   cb.length = scene.capsule.length;
+  cb.end_radius = scene.capsule.end_radius > 0 ? scene.capsule.end_radius : scene.capsule.radius;
   cb.mass = scene.capsule.mass;
   cb.inertia = scene.capsule.inertia;
   cb.friction = scene.capsule.friction;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include <bullet/BulletCollision/CollisionShapes/btCapsuleShape.h>
+#include <bullet/BulletCollision/CollisionShapes/btCylinderShape.h>
 
 namespace capsim::tether {
 namespace {
@@ -31,6 +32,12 @@ Eigen::Vector3d SolidCapsuleInertia(double r, double length, double mass) {
   const double axial = mc * r * r / 2 + ms * 2 * r * r / 5;
   const double transverse =
       mc * (r * r / 4 + h * h / 12) + ms * (2 * r * r / 5 + h * h / 4 + 3 * h * r / 8);
+  return Eigen::Vector3d(transverse, transverse, axial);
+}
+
+Eigen::Vector3d SolidCylinderInertia(double r, double length, double mass) {
+  const double axial = mass * r * r / 2;
+  const double transverse = mass * (3 * r * r + length * length) / 12;
   return Eigen::Vector3d(transverse, transverse, axial);
 }
 
@@ -170,7 +177,9 @@ std::unique_ptr<TetherBody> BuildTether(const TetherParams& params, const Capsul
   if (capsule) {
     t->capsule_link_ = num_links - 1;
     const Eigen::Vector3d I_C = capsule->inertia.isZero()
-                                    ? SolidCapsuleInertia(capsule->radius, capsule->length, capsule->mass)
+                                    ? (capsule->end_radius >= capsule->radius
+                                           ? SolidCapsuleInertia(capsule->radius, capsule->length, capsule->mass)
+                                           : SolidCylinderInertia(capsule->radius, capsule->length, capsule->mass))
                                     : capsule->inertia;
     // rotParentToThis rotates parent-frame vectors into the child frame at q = 0: R_CK.
     const Eigen::Matrix3d R_KC_rest = RestRotationLinkToCapsule();
@@ -219,9 +228,19 @@ std::unique_ptr<TetherBody> BuildTether(const TetherParams& params, const Capsul
     }
   }
   if (capsule) {
-    add_collider(t->capsule_link_,
-                 new btCapsuleShapeZ(capsule->radius, capsule->length - 2 * capsule->radius),
-                 capsule->friction, kGroupCapsule);
+    btCollisionShape* shell = nullptr;
+    if (capsule->end_radius >= capsule->radius) {
+      shell = new btCapsuleShapeZ(capsule->radius, capsule->length - 2 * capsule->radius);
+    } else {
+      // the margin rounds the cylinder's rims and is embedded in its half extents (btCylinderShape
+      // keeps the outer size when the margin changes): a flat-ended shell that lies flat on a
+      // barrier, with the pitch-restoring moment of a line contact instead of a ball's point
+      auto* cylinder = new btCylinderShapeZ(
+          btVector3(capsule->radius, capsule->radius, capsule->length / 2));
+      cylinder->setMargin(capsule->end_radius);
+      shell = cylinder;
+    }
+    add_collider(t->capsule_link_, shell, capsule->friction, kGroupCapsule);
   }
   t->springs_ = std::make_unique<JointSprings>(mb, std::move(elastic), options.spring_mode);
 

@@ -39,6 +39,9 @@ constexpr int kGroupCapsule = 1 << 8;
 struct CapsuleBody {
   double radius = 0.010;   // shell radius, m
   double length = 0.022;   // shell length including the rounded ends, m
+  // radius of the rounding of the shell's ends, m, in (0, radius]: radius gives hemispherical ends
+  // (a pill); smaller, a cylinder with rounded rims that lies flat on a barrier along its length
+  double end_radius = 0.010;
   double mass = 0.005;     // kg
   Eigen::Vector3d inertia = Eigen::Vector3d::Zero();  // principal moments about the COM in C, kg m^2; zero: solid capsule
   double friction = 0.3;   // Coulomb coefficient
@@ -48,6 +51,8 @@ struct CapsuleBody {
 // Principal moments (I_xx, I_yy, I_zz) of a uniform solid capsule (cylinder + two hemispheres)
 // along Cz about its centre, kg m^2.
 Eigen::Vector3d SolidCapsuleInertia(double radius, double length, double mass);
+// The same for a uniform solid cylinder of that radius and length (rim rounding neglected).
+Eigen::Vector3d SolidCylinderInertia(double radius, double length, double mass);
 
 struct TetherBuildOptions {
   SpringMode spring_mode = SpringMode::kImplicit;

@@ -74,9 +74,10 @@ TEST(HallSensor, NoiseAndBiasHaveTheSpecifiedMoments) {
   HallSpec spec = Quiet();
   spec.noise = 1e-4;
   spec.bias = 5e-5;
-  HallTripletSpec t;
-  HallSensor hall(t, spec, magnetics::kPaperCapsule, Eigen::Vector3d(0, 0, -0.008), 3);
-  HallSensor quiet(t, Quiet(), magnetics::kPaperCapsule, Eigen::Vector3d(0, 0, -0.008), 3);
+  HallTripletSpec t;  // at (0, 0, 0), 10 mm beside the magnet (offset along -Cx): ~0.1 T
+  const Eigen::Vector3d p_CCm(-0.010, 0, 0);
+  HallSensor hall(t, spec, magnetics::kPaperCapsule, p_CCm, 3);
+  HallSensor quiet(t, Quiet(), magnetics::kPaperCapsule, p_CCm, 3);
   const Eigen::Isometry3d X_WC = CapsuleAt(Eigen::Vector3d(0.4, 0, 0.02));
   const Eigen::Isometry3d X_WE = EpmAbove(Eigen::Vector3d(0.4, 0, 0.02), 0.1);
   const Eigen::Vector3d truth = quiet.Sample(magnetics::kPaperEpm, X_WE, X_WC).B_H;
@@ -88,6 +89,7 @@ TEST(HallSensor, NoiseAndBiasHaveTheSpecifiedMoments) {
     sq += d.cwiseProduct(d);
   }
   const Eigen::Vector3d mean = sum / n;
+  ASSERT_LT(truth.cwiseAbs().maxCoeff(), spec.range);
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(mean[i], hall.bias_H()[i], 4 * spec.noise / std::sqrt(n));
     EXPECT_NEAR(std::sqrt(sq[i] / n - mean[i] * mean[i]), spec.noise, 0.03 * spec.noise);

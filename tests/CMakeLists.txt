@@ -1,6 +1,8 @@
 # One GoogleTest program per folder; drop a *_test.cc file in and it is built and registered.
 capsim_add_test_dir(magnetics capsim::magnetics)
 capsim_add_test_dir(controller capsim::controller capsim::magnetics)
+# The hardware build's protocol, links, safety and control server (both configurations).
+capsim_add_test_dir(hardware capsim::hardware capsim::scene Threads::Threads)
 if(CAPSIM_WITH_SIM)
   capsim_add_test_dir(analytic capsim::sim capsim::tether capsim::controller capsim::magnetics)
   capsim_add_test_dir(tether capsim::tether capsim::sim)
@@ -11,5 +13,10 @@ if(CAPSIM_WITH_SIM)
   capsim_add_test_dir(app capsim::sim_render nlohmann_json::nlohmann_json)
   if(TARGET test_app)
     add_dependencies(test_app capsim)
+  endif()
+  # capsim serve against capsim-control (runs both programs).
+  capsim_add_test_dir(hardware/sim capsim::sim nlohmann_json::nlohmann_json)
+  if(TARGET test_hardware_sim)
+    add_dependencies(test_hardware_sim capsim capsim-control)
   endif()
 endif()

@@ -38,6 +38,10 @@ epm:                          # N52, 4 in x 4 in, axial (reference/magnetics.md)
 capsule:
   radius: 0.010               # 20 mm diameter
   length: 0.022               # 22 mm including the rounded ends
+  # A flat-ended shell (cylinder, 2 mm rounded rims), not hemispherical ends: a 20 x 22 mm shell
+  # with hemispheres is almost a ball that rolls and stands up under any pitch torque; this one
+  # lies flat along its length (tests/sim/capsule_shell_test.cc).
+  end_radius: 0.002
   mass: 0.012                 # kg: the N52 magnet alone is 8.1 g (7500 kg/m^3), plus shell and electronics
   inertia: [0, 0, 0]          # solid capsule of that mass
   magnet_offset: [0, 0, 0]
@@ -102,7 +106,7 @@ run:
 control:                      # the paper's position + heading controller (sim/scene_section_control.cc)
   rate: 100                   # Hz: localization, filtering and control, as in the paper
   # model: absent, so it follows magnetics.model (--set magnetics.model=dipole switches both)
-  k_p: 20                     # N/(m s): f_dot_des = k_p e_p
+  k_p: 80                     # N/(m s): f_dot_des = k_p e_p
   k_o: 0.05                   # N m/s: tau_dot_des = k_o (h_c x h_des)
   task_weights: {force_rate_scale: 1.0, torque_rate_scale: 0.1, heading_priority: 4}
   damping: {lambda: 0.05, variable: true, epsilon: 1.0, lambda_max: 0.2}
@@ -111,6 +115,16 @@ control:                      # the paper's position + heading controller (sim/s
   posture: {weights: [1, 1, 1, 1, 1, 1], k_null: 0.2}   # elbow up: q_des = arm.q0
   filter: {position_time_constant: 0.05, heading_time_constant: 0.05, velocity_time_constant: 0.1}
   feed_forward_gain: 1.0
+  # Additions to the paper's loop (controller/control_loop.h), each measured on the sine
+  # (notes on issue 5): the desired path's rates are fed forward instead of the noisy estimate's
+  # (6 mm noise at 100 Hz makes the estimated velocity ~6x the path speed); the normal force is
+  # held at its starting value (without it the EPM sank 3 cm in 10 s and friction ran away); the
+  # horizontal torque is held at zero (the capsule stays flat and in the EPM's mid-plane); the EPM
+  # centre never goes below 9 cm (plate top 3.5 cm + EPM radius 5.08 cm: the arm has no colliders).
+  feed_forward_source: desired
+  normal_force: {gain: 1.0}   # 1/s; target absent: the force at the first control step
+  torque_hold: {gain: 2.0}    # 1/s
+  min_epm_height: 0.09        # m
   max_force: 6.0              # N: EPM motions may not raise |f| above it
   min_coupling_force: 0.05    # N: below it the coupling is lost
   max_coupling_distance: 0.25 # m

@@ -8,6 +8,7 @@ target_link_libraries(capsim-control PRIVATE capsim::hardware capsim::scene CLI1
 set_target_properties(capsim-control PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 if(CAPSIM_WITH_TESTS)
+  enable_testing()  # this folder is configured before the top level's enable_testing()
   # capsim-control's link line and loaded libraries must hold no Bullet, OSMesa or assimp: checked
   # on the real link command (link.txt, Makefile generators) and on ldd. The same check run on
   # capsim (which links them, full configuration) must fail, so the check itself is tested.
@@ -25,7 +26,20 @@ if(CAPSIM_WITH_TESTS)
   # libFuzzer on the packet parser, for a bounded time, when clang can build fuzzers (scripts/setup
   # installs clang and libclang-rt-14-dev); the seeded mutation loop in tests/hardware runs always.
   find_program(CAPSIM_CLANGXX NAMES clang++ clang++-14)
-  if(CAPSIM_CLANGXX)
+  if(CAPSIM_CLANGXX AND NOT DEFINED CAPSIM_LIBFUZZER_WORKS)
+    # does this clang link libFuzzer + ASan? (a clang without libclang-rt cannot)
+    set(probe ${CMAKE_CURRENT_BINARY_DIR}/libfuzzer_probe)
+    file(WRITE ${probe}.cc "#include <cstdint>\n#include <cstddef>\nextern \"C\" int LLVMFuzzerTestOneInput(const uint8_t*, size_t) { return 0; }\n")
+    execute_process(COMMAND ${CAPSIM_CLANGXX} -fsanitize=fuzzer,address ${probe}.cc -o ${probe}
+      RESULT_VARIABLE probe_rc OUTPUT_QUIET ERROR_QUIET)
+    if(probe_rc EQUAL 0)
+      set(CAPSIM_LIBFUZZER_WORKS ON CACHE BOOL "clang++ -fsanitize=fuzzer works")
+    else()
+      set(CAPSIM_LIBFUZZER_WORKS OFF CACHE BOOL "clang++ -fsanitize=fuzzer works")
+      message(STATUS "clang++ cannot build libFuzzer targets: hardware.protocol_libfuzzer skipped")
+    endif()
+  endif()
+  if(CAPSIM_CLANGXX AND CAPSIM_LIBFUZZER_WORKS)
     set(fuzzer ${CMAKE_CURRENT_BINARY_DIR}/protocol_fuzzer)
     add_custom_command(OUTPUT ${fuzzer}
       COMMAND ${CAPSIM_CLANGXX} -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined

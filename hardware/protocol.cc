@@ -8,6 +8,7 @@
 //   SensorFrame (104): 0 f64 B_H0[3], 24 f64 B_H1[3], 48 u32 saturated, 52 u32 0,
 //                      56 f64 accel[3], 80 f64 gyro[3]
 //   Bye (0)
+// then the CRC-32 of everything before it.
 // Byte order is fixed (little-endian) by writing bytes explicitly, so the code is correct on any
 // host; a double travels as its 64 IEEE bits (std::memcpy to uint64), i.e. bit for bit.
 #include "hardware/protocol.h"
@@ -107,6 +108,15 @@ bool FiniteJoints(const std::array<double, kMaxJoints>& q, std::uint32_t n) {
 
 }  // namespace
 
+std::uint32_t Crc32(const std::uint8_t* data, std::size_t size) {
+  std::uint32_t crc = 0xFFFFFFFFu;
+  for (std::size_t i = 0; i < size; ++i) {
+    crc ^= data[i];
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+  }
+  return crc ^ 0xFFFFFFFFu;
+}
+
 bool IsKnownType(std::uint16_t type) { return type >= 1 && type <= 6; }
 
 std::size_t PayloadSize(MessageType type) {
@@ -141,6 +151,7 @@ const char* DecodeStatusName(DecodeStatus status) {
     case DecodeStatus::kBadVersion: return "bad-version";
     case DecodeStatus::kBadType: return "bad-type";
     case DecodeStatus::kBadSize: return "bad-size";
+    case DecodeStatus::kBadChecksum: return "bad-checksum";
     case DecodeStatus::kBadCount: return "bad-count";
     case DecodeStatus::kBadValue: return "bad-value";
     case DecodeStatus::kCount: break;
@@ -152,8 +163,8 @@ std::size_t Encode(const Packet& p, std::uint8_t* buf, std::size_t capacity) {
   const MessageType type = p.header.type;
   if (!IsKnownType(static_cast<std::uint16_t>(type))) return 0;
   const std::size_t payload = PayloadSize(type);
-  if (capacity < kHeaderSize + payload) return 0;
-  Writer w(buf, kHeaderSize + payload);
+  if (capacity < kHeaderSize + payload + kTrailerSize) return 0;
+  Writer w(buf, kHeaderSize + payload + kTrailerSize);
   w.U32(kMagic);
   w.U16(p.header.version);
   w.U16(static_cast<std::uint16_t>(type));
@@ -198,7 +209,9 @@ std::size_t Encode(const Packet& p, std::uint8_t* buf, std::size_t capacity) {
     case MessageType::kBye:
       break;
   }
-  return w.ok() && w.pos() == kHeaderSize + payload ? w.pos() : 0;
+  if (!w.ok() || w.pos() != kHeaderSize + payload) return 0;
+  w.U32(Crc32(buf, kHeaderSize + payload));
+  return w.ok() ? w.pos() : 0;
 }
 
 DecodeStatus Decode(const std::uint8_t* data, std::size_t size, Packet* out) {
@@ -213,8 +226,12 @@ DecodeStatus Decode(const std::uint8_t* data, std::size_t size, Packet* out) {
   const std::uint32_t payload = r.U32();
   // both the size field and the datagram must match the type's fixed size: a huge size field
   // is rejected here, before anything is read past the header
-  if (payload != PayloadSize(out->header.type) || size != kHeaderSize + payload) {
+  if (payload != PayloadSize(out->header.type) || size != kHeaderSize + payload + kTrailerSize) {
     return DecodeStatus::kBadSize;
+  }
+  {
+    Reader crc(data + kHeaderSize + payload, kTrailerSize);
+    if (crc.U32() != Crc32(data, kHeaderSize + payload)) return DecodeStatus::kBadChecksum;
   }
   out->header.sequence = r.U32();
   out->header.time = r.F64();

@@ -12,7 +12,12 @@
 //   12     4    sequence number, per sender and link, +1 per packet sent (Hello restarts it)
 //   16     8    time: the sample / control-tick time the packet refers to, s (f64)
 //   24     8    send time: the sender's monotonic clock, ns (u64; for latency only)
+//   32     n    payload (n = PayloadSize(type))
+//   32+n   4    CRC-32 (IEEE 802.3, as zlib's crc32) of bytes [0, 32 + n)
 //
+// The CRC is the protocol's own integrity check: UDP's checksum is optional (and off on some
+// links), and a corrupted sequence number or time that decoded "fine" would wedge the receiver's
+// sequence checks (every later packet looking old).
 // The arm side is modelled on joint-target streaming as Mitsubishi's real-time external control
 // (MXT) does it: the controller sends, the arm answers every command with its joint state, and
 // one command per state is expected. Payload layouts: README "Hardware protocol" and protocol.cc.
@@ -29,6 +34,7 @@ namespace capsim::hardware {
 constexpr std::uint32_t kMagic = 0x4D495343;
 constexpr std::uint16_t kProtocolVersion = 1;
 constexpr std::size_t kHeaderSize = 32;
+constexpr std::size_t kTrailerSize = 4;  // CRC-32
 constexpr int kMaxJoints = 8;
 constexpr std::size_t kMessageTextSize = 64;  // JointTargets.message, NUL-terminated
 constexpr std::size_t kMaxPacketSize = 512;   // larger than every packet
@@ -115,12 +121,18 @@ enum class DecodeStatus : int {
   kBadMagic,
   kBadVersion,
   kBadType,
-  kBadSize,      // payload size field != the type's, or datagram size != header + payload
+  kBadSize,      // payload size field != the type's, or datagram size != header + payload + CRC
+  kBadChecksum,  // CRC-32 mismatch
   kBadCount,     // joint count > kMaxJoints
   kBadValue,     // non-finite joint angle, unterminated text, unknown flag/role bits
   kCount,        // number of statuses
 };
 const char* DecodeStatusName(DecodeStatus status);
+
+// CRC-32 (reflected polynomial 0xEDB88320, initial and final XOR 0xFFFFFFFF): zlib's crc32.
+std::uint32_t Crc32(const std::uint8_t* data, std::size_t size);
+// Size of a whole packet of this type (header + payload + CRC).
+inline std::size_t PacketSize(MessageType type) { return kHeaderSize + PayloadSize(type) + kTrailerSize; }
 
 // Writes the packet (header.type selects the payload) into buf; returns the size written, or 0 if
 // capacity is too small or the packet would not decode (joint count > kMaxJoints).

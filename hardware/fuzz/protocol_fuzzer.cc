@@ -40,5 +40,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (std::size_t i = 1; i + 1 < size; i += 2) buf[data[i] % n] = data[i + 1];
   if (size % 2 == 0) n = data[size - 1] % (n + 1);
   Check(buf, n);
+  // and once more with a valid CRC over the edits, to reach the checks behind the checksum
+  if (n >= kTrailerSize) {
+    const std::uint32_t crc = Crc32(buf, n - kTrailerSize);
+    for (std::size_t i = 0; i < kTrailerSize; ++i) buf[n - kTrailerSize + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+    Check(buf, n);
+  }
   return 0;
 }

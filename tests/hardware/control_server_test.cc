@@ -190,7 +190,11 @@ TEST(ControlServer, LossDuplicatesReorderingAndGarbageAreSurvivedCountedAndLogge
   in.drop = 0.08, in.duplicate = 0.08, in.reorder = 0.08, in.corrupt = 0.05, in.seed = 7;
   FaultSpec out = in;
   out.seed = 99;
-  Session s(&in, &out);
+  // ~20% of samples and states lost or late here: 5 in a row (the default 50 ms sensor timeout)
+  // happen within 200 ticks, so this test allows 20 ticks; the stop has its own test below
+  ControlServerOptions o = Session::Options();
+  o.sensor_timeout = 0.2;
+  Session s(&in, &out, 0, o);
   // hellos may be lost too: wait for whichever arrives
   Packet p;
   s.arm->Receive(&p, 1.0);
@@ -221,7 +225,7 @@ TEST(ControlServer, LossDuplicatesReorderingAndGarbageAreSurvivedCountedAndLogge
   EXPECT_GT(s.events.count(EventKind::kDuplicate) + s.events.count(EventKind::kReordered), 0u);
   EXPECT_GT(s.events.count(EventKind::kPacketDropped), 0u);
   EXPECT_GT(s.events.count(EventKind::kSensorStale), 0u);  // lost samples: targets repeated
-  EXPECT_FALSE(s.server->stats().stopped);  // never 5 samples lost in a row with this seed
+  EXPECT_FALSE(s.server->stats().stopped) << s.events.Summary();
 }
 
 TEST(ControlServer, SilentArmEndsTheSession) {

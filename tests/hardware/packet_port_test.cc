@@ -115,7 +115,13 @@ TEST(PacketPort, MalformedDatagramsAreCountedByReason) {
   bad.push_back(good), bad.back()[4] = 9;             // version
   bad.push_back(good), bad.back()[6] = 99;            // type
   bad.push_back(good), bad.back().pop_back();         // size
-  bad.push_back(good), bad.back()[35] = 0x7F;         // joint count 0x7F000002
+  bad.push_back(good), bad.back()[35] = 0x7F;         // joint count 0x7F000002 (CRC resealed)
+  {
+    std::vector<std::uint8_t>& b = bad.back();
+    const std::uint32_t crc = Crc32(b.data(), b.size() - 4);
+    for (int i = 0; i < 4; ++i) b[b.size() - 4 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+  }
+  bad.push_back(good), bad.back()[40] ^= 1;           // a flipped bit: checksum
   bad.push_back(std::vector<std::uint8_t>(4000, 0x5A));  // oversized garbage (truncated read)
   for (const auto& b : bad) pair.a->Send(b.data(), b.size());
   pair.a->Send(good.data(), good.size());
@@ -130,9 +136,10 @@ TEST(PacketPort, MalformedDatagramsAreCountedByReason) {
   // the short one and the oversized garbage (never parsed: longer than the receive buffer)
   EXPECT_EQ(s.dropped[static_cast<int>(DecodeStatus::kBadSize)], 2u);
   EXPECT_EQ(s.dropped[static_cast<int>(DecodeStatus::kBadCount)], 1u);
-  EXPECT_EQ(s.malformed(), 7u);
-  EXPECT_EQ(events.count(EventKind::kPacketDropped), 7u);
-  EXPECT_EQ(s.datagrams, 8u);
+  EXPECT_EQ(s.dropped[static_cast<int>(DecodeStatus::kBadChecksum)], 1u);
+  EXPECT_EQ(s.malformed(), 8u);
+  EXPECT_EQ(events.count(EventKind::kPacketDropped), 8u);
+  EXPECT_EQ(s.datagrams, 9u);
 }
 
 TEST(UdpChannel, LoopbackRoundTripAndPeerLearning) {

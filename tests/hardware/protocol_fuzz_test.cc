@@ -54,6 +54,11 @@ TEST(ProtocolFuzz, MutatedPacketsNeverCrashAndAcceptedOnesReencodeIdentically) {
         b.resize(rng() % 600);
         for (auto& x : b) x = static_cast<std::uint8_t>(rng());
     }
+    // half the time a valid CRC over the edit, so the checks behind the checksum are reached
+    if (rng() % 2 && b.size() >= 4) {
+      const std::uint32_t crc = Crc32(b.data(), b.size() - 4);
+      for (int i = 0; i < 4; ++i) b[b.size() - 4 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+    }
     // an exact-size heap copy: any read past the end is out of bounds
     std::unique_ptr<std::uint8_t[]> data(new std::uint8_t[b.size() + 1]);
     std::memcpy(data.get(), b.data(), b.size());

@@ -32,7 +32,7 @@ Packet MakePacket(MessageType type) {
   p.hello.role = 2;
   p.joint_state.joint_count = 6;
   p.joint_state.flags = JointState::kHolding;
-  for (int i = 0; i < kMaxJoints; ++i) p.joint_state.q[i] = kOdd[i % 8] * (i + 1);
+  for (int i = 0; i < kMaxJoints; ++i) p.joint_state.q[i] = kOdd[(i + 5) % 8];
   JointTargets& t = p.targets;
   t.joint_count = 7;
   t.reply_to = 77;
@@ -69,7 +69,7 @@ TEST(Protocol, EveryTypeRoundTripsBitForBit) {
   for (MessageType type : kTypes) {
     const Packet in = MakePacket(type);
     const std::vector<std::uint8_t> bytes = Bytes(in);
-    ASSERT_EQ(bytes.size(), kHeaderSize + PayloadSize(type)) << MessageTypeName(type);
+    ASSERT_EQ(bytes.size(), kHeaderSize + PayloadSize(type) + 4) << MessageTypeName(type);
     Packet out;
     ASSERT_EQ(Decode(bytes.data(), bytes.size(), &out), DecodeStatus::kOk) << MessageTypeName(type);
     EXPECT_EQ(out.header.type, type);
@@ -90,7 +90,7 @@ TEST(Protocol, EveryTypeRoundTripsBitForBit) {
 
 TEST(Protocol, HeaderLayoutIsLittleEndianAsDocumented) {
   const std::vector<std::uint8_t> b = Bytes(MakePacket(MessageType::kJointState));
-  ASSERT_EQ(b.size(), 32u + 72u);
+  ASSERT_EQ(b.size(), 32u + 72u + 4u);
   const std::uint8_t magic[] = {0x43, 0x53, 0x49, 0x4D};  // "CSIM"
   EXPECT_EQ(0, std::memcmp(b.data(), magic, 4));
   EXPECT_EQ(b[4], 1);  // version 1
@@ -107,7 +107,7 @@ TEST(Protocol, HeaderLayoutIsLittleEndianAsDocumented) {
   EXPECT_EQ(b[32], 6);  // joint count
   std::uint64_t q0 = 0;
   for (int i = 0; i < 8; ++i) q0 |= static_cast<std::uint64_t>(b[40 + i]) << (8 * i);
-  EXPECT_EQ(q0, Bits(kOdd[0]));
+  EXPECT_EQ(q0, Bits(kOdd[5]));
 }
 
 TEST(Protocol, PayloadSizesAreTheDocumentedOnes) {
@@ -117,7 +117,7 @@ TEST(Protocol, PayloadSizesAreTheDocumentedOnes) {
   EXPECT_EQ(PayloadSize(MessageType::kCapsulePose), 48u);
   EXPECT_EQ(PayloadSize(MessageType::kSensorFrame), 104u);
   EXPECT_EQ(PayloadSize(MessageType::kBye), 0u);
-  for (MessageType t : kTypes) EXPECT_LE(kHeaderSize + PayloadSize(t), kMaxPacketSize);
+  for (MessageType t : kTypes) EXPECT_LE(PacketSize(t), kMaxPacketSize);
 }
 
 DecodeStatus DecodeBytes(const std::vector<std::uint8_t>& b) {
@@ -127,6 +127,31 @@ DecodeStatus DecodeBytes(const std::vector<std::uint8_t>& b) {
 
 void PutU32(std::vector<std::uint8_t>* b, std::size_t at, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) (*b)[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
+}
+
+// A valid CRC over an edited packet, so the edit itself is what Decode sees.
+std::vector<std::uint8_t> Resealed(std::vector<std::uint8_t> b) {
+  PutU32(&b, b.size() - 4, Crc32(b.data(), b.size() - 4));
+  return b;
+}
+
+TEST(Protocol, Crc32IsTheStandardOne) {
+  const char* check = "123456789";  // the CRC-32 check value of every CRC catalogue
+  EXPECT_EQ(Crc32(reinterpret_cast<const std::uint8_t*>(check), 9), 0xCBF43926u);
+  EXPECT_EQ(Crc32(nullptr, 0), 0u);
+}
+
+TEST(Protocol, AnyFlippedBitFailsTheChecksum) {
+  const std::vector<std::uint8_t> good = Bytes(MakePacket(MessageType::kJointTargets));
+  // CRC-32 detects every single-bit error; bits of the header checked before the CRC (magic,
+  // version, type, size) are reported as such
+  for (std::size_t i = 16; i < good.size(); ++i) {
+    for (int bit = 0; bit < 8; ++bit) {
+      std::vector<std::uint8_t> b = good;
+      b[i] ^= static_cast<std::uint8_t>(1u << bit);
+      EXPECT_EQ(DecodeBytes(b), DecodeStatus::kBadChecksum) << i << ":" << bit;
+    }
+  }
 }
 
 TEST(Protocol, MalformedPacketsAreRejectedWithTheirReason) {
@@ -159,26 +184,27 @@ TEST(Protocol, MalformedPacketsAreRejectedWithTheirReason) {
   }
   {
     std::vector<std::uint8_t> b = good;
-    PutU32(&b, 32, 0xFFFFFFFFu);  // huge joint count
-    EXPECT_EQ(DecodeBytes(b), DecodeStatus::kBadCount);
+    PutU32(&b, 32, 0xFFFFFFFFu);  // huge joint count, with a valid CRC
+    EXPECT_EQ(DecodeBytes(Resealed(b)), DecodeStatus::kBadCount);
+    EXPECT_EQ(DecodeBytes(b), DecodeStatus::kBadChecksum);  // the same without
     PutU32(&b, 32, kMaxJoints + 1);
-    EXPECT_EQ(DecodeBytes(b), DecodeStatus::kBadCount);
+    EXPECT_EQ(DecodeBytes(Resealed(b)), DecodeStatus::kBadCount);
   }
   {
     std::vector<std::uint8_t> b = good;
     const double nan = std::nan("");
     std::memcpy(b.data() + 40, &nan, 8);  // q[0] (host order: the test machine is little-endian)
-    EXPECT_EQ(DecodeBytes(b), DecodeStatus::kBadValue);
+    EXPECT_EQ(DecodeBytes(Resealed(b)), DecodeStatus::kBadValue);
   }
   {
     std::vector<std::uint8_t> b = good;
     PutU32(&b, 36, 0x80u);  // unknown flag bit
-    EXPECT_EQ(DecodeBytes(b), DecodeStatus::kBadValue);
+    EXPECT_EQ(DecodeBytes(Resealed(b)), DecodeStatus::kBadValue);
   }
   {
     std::vector<std::uint8_t> b = Bytes(MakePacket(MessageType::kJointTargets));
     b[32 + 176 + 63] = 'x';  // message text without its terminating NUL
-    EXPECT_EQ(DecodeBytes(b), DecodeStatus::kBadValue);
+    EXPECT_EQ(DecodeBytes(Resealed(b)), DecodeStatus::kBadValue);
   }
   EXPECT_EQ(DecodeBytes({}), DecodeStatus::kTooShort);
   Packet p;
@@ -195,6 +221,7 @@ TEST(Protocol, EveryTruncationAndExtensionIsRejected) {
     }
     std::vector<std::uint8_t> longer = good;
     longer.resize(good.size() + 8, 0);
+    longer = Resealed(longer);
     EXPECT_EQ(DecodeBytes(longer), DecodeStatus::kBadSize);
   }
 }
@@ -202,7 +229,7 @@ TEST(Protocol, EveryTruncationAndExtensionIsRejected) {
 TEST(Protocol, EncodeRefusesWhatCouldNotBeDecoded) {
   Packet p = MakePacket(MessageType::kJointState);
   std::uint8_t buf[kMaxPacketSize];
-  EXPECT_EQ(Encode(p, buf, kHeaderSize + 71), 0u);  // one byte short
+  EXPECT_EQ(Encode(p, buf, PacketSize(MessageType::kJointState) - 1), 0u);  // one byte short
   p.joint_state.joint_count = kMaxJoints + 1;
   EXPECT_EQ(Encode(p, buf, sizeof buf), 0u);
   p.header.type = static_cast<MessageType>(42);

@@ -2,6 +2,10 @@
 # The arm follows a script of EPM-centre waypoints (orientation held at its initial value):
 # 1 s at rest over the capsule's start so that it settles against the plate, then 20 cm along +x
 # at 2 cm/s, then 2 s of hold. The capsule should follow without penetrating the plate beyond 1 mm.
+# It does, with a lag: pressed up by ~2.5 N, it slides only once the EPM is far enough ahead that the
+# pull along the plate beats friction (0.3 x ~2.45 N); it first pitches toward the field (moving
+# back ~5 mm in the first 2 s of the drag), then follows ~4.5-5 cm behind, and stays there in the
+# hold (static friction). tests/sim/physics_drag_test.cc checks this.
 # SI units; angles in rad.
 #
 # Shared geometry with line.yaml and sine.yaml (a test checks it): world z up; floor top at z = 0;

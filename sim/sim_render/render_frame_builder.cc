@@ -25,6 +25,29 @@ render::DrawItem Box(const BoxSpec& box, render::Color color) {
   return item;
 }
 
+// A barrier as its 12 edges (6 polylines: bottom and top loops, 4 uprights). The renderer has no
+// transparency, and solid barriers would hide what the videos are about: the capsule pressed
+// under the plate, the path and the trace in its plane, the tether between the posts.
+void AddBoxOutline(const BoxSpec& box, render::Color color, std::vector<render::Polyline>* out) {
+  const Eigen::Isometry3d X_WB = box.pose.ToIsometry();
+  const Eigen::Vector3d h = 0.5 * box.size;
+  auto corner = [&](int i) {  // bit 0: +x, bit 1: +y, bit 2: +z
+    return X_WB * Eigen::Vector3d(i & 1 ? h.x() : -h.x(), i & 2 ? h.y() : -h.y(), i & 4 ? h.z() : -h.z());
+  };
+  for (int z : {0, 4}) {
+    render::Polyline loop;
+    for (int i : {0, 1, 3, 2, 0}) loop.points_W.push_back(corner(i + z));
+    loop.color = color;
+    out->push_back(loop);
+  }
+  for (int i = 0; i < 4; ++i) {
+    render::Polyline upright;
+    upright.points_W = {corner(i), corner(i + 4)};
+    upright.color = color;
+    out->push_back(upright);
+  }
+}
+
 render::DrawItem FromUrdf(const UrdfGeometry& g, const Eigen::Isometry3d& X_WL) {
   render::DrawItem item;
   using K = UrdfGeometry::Kind;
@@ -119,9 +142,9 @@ RenderFrameBuilder::RenderFrameBuilder(const Scene& scene) : scene_(scene) {
 
 render::RenderFrame RenderFrameBuilder::Build(const FrameState& state) {
   render::RenderFrame frame;
-  // static geometry: the floor is drawn with a flat colour, barriers translucent-looking grey-blue
+  // static geometry: the floor is drawn with a flat colour, barriers as grey-blue outlines
   frame.items.push_back(Box(scene_.floor, Rgb(0.30, 0.30, 0.32)));
-  for (const BoxSpec& b : scene_.barriers) frame.items.push_back(Box(b, Rgb(0.55, 0.65, 0.80)));
+  for (const BoxSpec& b : scene_.barriers) AddBoxOutline(b, Rgb(0.55, 0.65, 0.80), &frame.polylines);
   if (urdf_ && state.q.size() == chain_.dof()) {
     const std::vector<Eigen::Isometry3d> X_WL = CalcUrdfLinkPoses(chain_, urdf_->links, state.q);
     for (std::size_t i = 0; i < urdf_->links.size(); ++i) {

@@ -3,8 +3,9 @@
 //   items: the arm's URDF visual meshes/shapes at the FK link poses (CalcUrdfLinkPoses, with the
 //          scene's base and EPM mount), the EPM as a cylinder along Ez (when the URDF's EPM link has
 //          no visual), the tether links as capsules along Kx (the collision geometry, so what is
-//          drawn is what collides), the capsule as a capsule along Cz, the floor and barriers as boxes;
-//   overlays: the desired path (scene trajectory, if any), the capsule's trace so far, the EPM
+//          drawn is what collides), the capsule as a capsule along Cz, the floor as a box;
+//   overlays: the barriers as outlines (their 12 edges: the renderer has no transparency, and a
+//          solid plate would hide the capsule, path and trace beneath it), the desired path (scene trajectory, if any), the capsule's trace so far, the EPM
 //          magnetization axis (Ez) arrow, a text line with the time and, if known, the lateral
 //          deviation and heading error.
 // A FrameState is filled from a live World (FrameStateFromWorld): during `capsim run --video` and

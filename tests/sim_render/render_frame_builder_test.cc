@@ -32,9 +32,8 @@ TEST(RenderFrameBuilderTest, CapsuleAndTetherItemsSitAtTheWorldPoses) {
 
   ASSERT_GT(builder.arm_item_count(), 0);
   ASSERT_EQ(static_cast<int>(state.X_WK.size()), scene.tether.links);
-  // floor + barriers + arm visuals + (EPM cylinder unless the URDF draws it) + tether + capsule
-  const int fixed = 1 + static_cast<int>(scene.barriers.size()) + builder.arm_item_count() +
-                    scene.tether.links + 1;
+  // floor + arm visuals + (EPM cylinder unless the URDF draws it) + tether + capsule
+  const int fixed = 1 + builder.arm_item_count() + scene.tether.links + 1;
   EXPECT_TRUE(static_cast<int>(frame.items.size()) == fixed ||
               static_cast<int>(frame.items.size()) == fixed + 1)
       << frame.items.size();
@@ -55,9 +54,23 @@ TEST(RenderFrameBuilderTest, CapsuleAndTetherItemsSitAtTheWorldPoses) {
   ASSERT_EQ(frame.arrows.size(), 1u);
   EXPECT_LT((frame.arrows[0].direction_W - world.X_WE().linear().col(2)).norm(), 1e-12);
   EXPECT_NE(frame.text.find("t = 0.02 s"), std::string::npos) << frame.text;
+  // barriers are outlines: 6 polylines (2 loops of 5 points, 4 uprights) whose corners are the
+  // box's, i.e. at the half-size from its centre along each axis (boxes in drag.yaml are axis-aligned)
+  ASSERT_EQ(frame.polylines.size(), 6 * scene.barriers.size());
+  for (std::size_t b = 0; b < scene.barriers.size(); ++b) {
+    const Eigen::Vector3d c = scene.barriers[b].pose.position, h = 0.5 * scene.barriers[b].size;
+    for (int k = 0; k < 6; ++k) {
+      const render::Polyline& line = frame.polylines[6 * b + k];
+      EXPECT_EQ(line.points_W.size(), k < 2 ? 5u : 2u);
+      for (const Eigen::Vector3d& p : line.points_W) {
+        EXPECT_LT(((p - c).cwiseAbs() - h).cwiseAbs().maxCoeff(), 1e-12) << b << " " << k;
+      }
+    }
+  }
   const render::RenderFrame second = builder.Build(state);
-  ASSERT_EQ(second.polylines.size(), 1u);  // drag.yaml has no trajectory: the trace only
-  EXPECT_EQ(second.polylines[0].points_W.size(), 2u);
+  // drag.yaml has no trajectory: outlines, then the trace
+  ASSERT_EQ(second.polylines.size(), 6 * scene.barriers.size() + 1);
+  EXPECT_EQ(second.polylines.back().points_W.size(), 2u);
 }
 
 TEST(RenderFrameBuilderTest, LogHeaderColumnsDropTheUnits) {

@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <ctime>
 
 namespace capsim::hardware {
 
@@ -33,6 +34,12 @@ bool ResolveIpv4(const std::string& host, int port, sockaddr_in* out) {
 }
 
 namespace {
+
+double MonotonicNow() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 std::string Where(const std::string& host, int port) { return host + ":" + std::to_string(port); }
 
@@ -102,25 +109,30 @@ bool UdpChannel::Send(const std::uint8_t* data, std::size_t size) {
 }
 
 long UdpChannel::Receive(std::uint8_t* data, std::size_t capacity, double timeout_s) {
-  pollfd pfd{fd_, POLLIN, 0};
-  const int ms = timeout_s <= 0 ? 0 : static_cast<int>(std::ceil(timeout_s * 1e3));
+  const double deadline = timeout_s > 0 ? MonotonicNow() + timeout_s : 0;
   for (;;) {
-    const int r = poll(&pfd, 1, ms);
+    const double left = timeout_s > 0 ? deadline - MonotonicNow() : 0;
+    pollfd pfd{fd_, POLLIN, 0};
+    const int r = poll(&pfd, 1, left <= 0 ? 0 : static_cast<int>(std::ceil(left * 1e3)));
     if (r < 0 && errno == EINTR) continue;
     if (r <= 0) return -1;
-    break;
+    sockaddr_in from{};
+    socklen_t from_len = sizeof from;
+    // MSG_TRUNC: the return value is the datagram's real size, so an oversized one is seen as such
+    const ssize_t n = recvfrom(fd_, data, capacity, MSG_TRUNC, reinterpret_cast<sockaddr*>(&from),
+                               &from_len);
+    if (n < 0) {
+      // ECONNREFUSED: an earlier send found no one at the peer's port (not started yet); that
+      // error is consumed here and the wait goes on, rather than returning at once (a busy loop)
+      if ((errno == ECONNREFUSED || errno == EINTR) && left > 0) continue;
+      return -1;
+    }
+    if (!connected_) {
+      peer_ = from;
+      has_peer_ = true;
+    }
+    return static_cast<long>(n);
   }
-  sockaddr_in from{};
-  socklen_t from_len = sizeof from;
-  // MSG_TRUNC: the return value is the datagram's real size, so an oversized one is seen as such
-  const ssize_t n = recvfrom(fd_, data, capacity, MSG_TRUNC, reinterpret_cast<sockaddr*>(&from),
-                             &from_len);
-  if (n < 0) return -1;  // ECONNREFUSED after a send to an absent peer, or a transient error
-  if (!connected_) {
-    peer_ = from;
-    has_peer_ = true;
-  }
-  return static_cast<long>(n);
 }
 
 }  // namespace capsim::hardware

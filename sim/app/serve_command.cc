@@ -139,6 +139,10 @@ void Serve(const ServeArgs& args) {
   std::printf("results: %s\n", (dir / "summary.json").string().c_str());
   std::fflush(stdout);
   if (!failure.empty()) throw RunFailure(failure);
+  // the scene's expect: bounds, as `capsim run --trials 1` checks them (same exit code)
+  const std::vector<std::string> failed = sim::CheckExpect(scene, m);
+  for (const std::string& f : failed) std::fprintf(stderr, "capsim: bound failed: %s\n", f.c_str());
+  if (!failed.empty()) throw RunFailure(std::to_string(failed.size()) + " expect bound(s) failed");
 }
 
 CommandRegistration registration([](CLI::App& app) {

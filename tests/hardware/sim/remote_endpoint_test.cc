@@ -23,7 +23,7 @@ namespace {
 
 using hardware::EventKind;
 
-struct Setup {
+struct Rig {
   Scene scene = LoadScene(std::string(CAPSIM_SOURCE_DIR) + "/scenes/sine.yaml");
   controller::KinematicChain chain = LoadSceneChain(scene);
 
@@ -47,7 +47,7 @@ struct Controller {
   std::thread thread;
   hardware::ServerExit exit = hardware::ServerExit::kNoStart;
 
-  Controller(const Setup& s, int robot_port, int sensor_port) {
+  Controller(const Rig& s, int robot_port, int sensor_port) {
     node = MakeSceneControlNode(s.scene, s.chain);
     hardware::SafetyLimits limits;
     limits.dt = node->dt();
@@ -72,7 +72,7 @@ struct Controller {
 };
 
 TEST(RemoteEndpoint, LockStepAnswersEqualTheInProcessNodeBitForBit) {
-  Setup s;
+  Rig s;
   hardware::EventLog events;
   RemoteEndpointOptions o;
   o.timeout = 2.0;
@@ -81,7 +81,7 @@ TEST(RemoteEndpoint, LockStepAnswersEqualTheInProcessNodeBitForBit) {
   auto reference = MakeSceneControlNode(s.scene, s.chain);
   Eigen::VectorXd q = s.scene.arm.q0;
   for (int k = 0; k < 50; ++k) {
-    const controller::CapsuleMessage m = Setup::Sample(k);
+    const controller::CapsuleMessage m = Rig::Sample(k);
     const controller::ControlOutput& remote = endpoint->Tick(m, q);
     const controller::ControlOutput& local = reference->Step(m, q);
     ASSERT_EQ(remote.q_cmd.size(), local.q_cmd.size());
@@ -133,7 +133,7 @@ struct ManualController {
 };
 
 TEST(RemoteEndpoint, SilentControllerTripsTheWatchdogAndAnswersResume) {
-  Setup s;
+  Rig s;
   hardware::EventLog events;
   RemoteEndpointOptions o;
   o.timeout = 0.1;
@@ -144,7 +144,7 @@ TEST(RemoteEndpoint, SilentControllerTripsTheWatchdogAndAnswersResume) {
   q_cmd[0] += 0.001;
   std::thread t;
   c.AnswerIn(0, 0.0, q_cmd, &t);
-  const controller::ControlOutput& out = endpoint.Tick(Setup::Sample(0), q0);
+  const controller::ControlOutput& out = endpoint.Tick(Rig::Sample(0), q0);
   t.join();
   EXPECT_EQ(out.q_cmd, q_cmd);
   // silence: held where the arm is, invalid-input (the closed loop stops after failure_time)
@@ -152,7 +152,7 @@ TEST(RemoteEndpoint, SilentControllerTripsTheWatchdogAndAnswersResume) {
   q1[1] += 0.0005;  // the arm moved a little since
   const double t0 = hardware::MonotonicSeconds();
   for (int k = 1; k <= 3; ++k) {
-    const controller::ControlOutput& held = endpoint.Tick(Setup::Sample(k), k == 1 ? q1 : q0);
+    const controller::ControlOutput& held = endpoint.Tick(Rig::Sample(k), k == 1 ? q1 : q0);
     EXPECT_EQ(held.q_cmd, q1);  // the position when the watchdog fired, not later readings
     EXPECT_EQ(held.status, controller::ControlStatus::kInvalidInput);
   }
@@ -160,15 +160,15 @@ TEST(RemoteEndpoint, SilentControllerTripsTheWatchdogAndAnswersResume) {
   EXPECT_EQ(events.count(EventKind::kWatchdog), 1u);       // one event per hold, not per tick
   EXPECT_EQ(endpoint.stats().watchdog_ticks, 3u);
   // an answer for this tick resumes (the unanswered states of ticks 1-3 are skipped)
-  c.AnswerIn(0.0, Setup::Sample(4).time(), q_cmd, &t);
-  const controller::ControlOutput& resumed = endpoint.Tick(Setup::Sample(4), q1);
+  c.AnswerIn(0.0, Rig::Sample(4).time(), q_cmd, &t);
+  const controller::ControlOutput& resumed = endpoint.Tick(Rig::Sample(4), q1);
   t.join();
   EXPECT_EQ(resumed.q_cmd, q_cmd);
   EXPECT_EQ(events.count(EventKind::kResumed), 1u);
 }
 
 TEST(RemoteEndpoint, RealTimeModeUsesTheNewestTargetsAndPacesToTheClock) {
-  Setup s;
+  Rig s;
   hardware::EventLog events;
   RemoteEndpointOptions o;
   o.lock_step = false;
@@ -179,7 +179,7 @@ TEST(RemoteEndpoint, RealTimeModeUsesTheNewestTargetsAndPacesToTheClock) {
   const double t0 = hardware::MonotonicSeconds();
   int from_controller = 0;
   for (int k = 0; k < 30; ++k) {
-    const controller::ControlOutput& out = endpoint->Tick(Setup::Sample(k), q);
+    const controller::ControlOutput& out = endpoint->Tick(Rig::Sample(k), q);
     if (out.status != controller::ControlStatus::kInvalidInput) ++from_controller;
     q = out.q_cmd;
   }

@@ -136,13 +136,13 @@ void Plot(const PlotArgs& args) {
     render::PlotSpec spec;
     spec.width = 900;
     spec.height = 450;
-    spec.title = y + " against " + args.x + " (runs that ran to the end; mean and max over trials)";
+    spec.title = y + " against " + args.x;  // short enough for the panel width
     spec.x_label = args.logx ? "log10 " + args.x : args.x;
     spec.y_label = unit.empty() ? y : y + " (" + unit + ")";
     const auto means = Group(csv, xcol, mean_col, status), maxes = Group(csv, xcol, max_col, status);
     render::PlotSeries sm, sx;
-    sm.label = "mean";
-    sx.label = "max";
+    sm.label = "mean of trials";
+    sx.label = "max of trials";
     sx.color = {0.8f, 0.2f, 0.1f};
     sx.dashed = true;
     for (const auto& [x, v] : means) {

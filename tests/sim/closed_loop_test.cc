@@ -133,15 +133,18 @@ TEST(ClosedLoopRun, ShortSineTracksWithinBoundsAndIsDeterministic) {
   // another seed: another noise stream, another state
   const ShortRun c = RunShortSine({"run.seed=2"}, "c");
   EXPECT_NE(a.result.run.state_hash, c.result.run.state_hash);
-  // 2.5 s of the sine's first rise after a 0.5 s transient. Bounds: the measured run (lateral mean
-  // 10.9 mm, max 17.8 mm; the capsule still lags the path's first rise with the scene's gains) with
-  // ~50% margin; a sign error or a wrong Jacobian drives the capsule away from the path (deviation
-  // growing past the 55 mm amplitude) and a dead loop leaves it on the x axis (max ~ 55 mm).
+  // 2.5 s of the sine's first rise after a 0.5 s transient, while the capsule still turns from +x
+  // onto the path's 60 degree tangent. Measured with the committed scene (flat shell, k_p 80,
+  // holds): lateral 3.27 +- 1.48 mm, max 5.73 mm; heading 0.380 +- 0.131 rad, max 0.648 rad
+  // (the flat shell's line contact resists yaw, so the turn takes ~3 s). Bounds: ~1.5-2x those. A
+  // sign error or a wrong Jacobian drives the capsule away from the path (deviation growing past
+  // the 55 mm amplitude); a dead position loop leaves it on the x axis (mean ~20 mm here); a dead
+  // heading loop keeps the error near the initial 1.05 rad.
   EXPECT_EQ(a.result.samples.lateral_m.size(), 250u);  // ticks t = 1.50 .. 3.99 s at 100 Hz
-  EXPECT_LT(ja["lateral_deviation_mean_mm"].get<double>(), 16.0);
-  EXPECT_LT(ja["lateral_deviation_max_mm"].get<double>(), 27.0);
-  EXPECT_LT(ja["heading_error_mean_rad"].get<double>(), 0.15);
-  EXPECT_LT(ja["heading_error_max_rad"].get<double>(), 0.5);
+  EXPECT_LT(ja["lateral_deviation_mean_mm"].get<double>(), 6.0);
+  EXPECT_LT(ja["lateral_deviation_max_mm"].get<double>(), 12.0);
+  EXPECT_LT(ja["heading_error_mean_rad"].get<double>(), 0.6);
+  EXPECT_LT(ja["heading_error_max_rad"].get<double>(), 0.95);
   // the EPM holds the capsule against the plate: a force well above its weight, within the limit
   EXPECT_GT(ja["max_magnetic_force_N"].get<double>(), 0.2);
   EXPECT_LT(ja["max_magnetic_force_N"].get<double>(), 6.5);

@@ -136,6 +136,7 @@ void ControlServer::HandleState(const Header& header, const JointState& state) {
       last_.status = static_cast<std::int32_t>(controller::ControlStatus::kInvalidInput);
       last_.flags = JointTargets::kStopped;
       SetMessage("stopped: capsule sensor data lost", &last_);
+      SetEstimate(nullptr, &last_);  // no estimate behind a stop
       char buf[128];
       std::snprintf(buf, sizeof buf, "no fresh capsule sample for %.3f s: clean stop, holding",
                     t - last_fresh_state_time_);
@@ -156,6 +157,7 @@ void ControlServer::HandleState(const Header& header, const JointState& state) {
   next_due_ = next_due_ + dt_ > t + tol_ ? next_due_ + dt_ : t + dt_;  // no catch-up bursts
   JointTargets targets;
   ControlOutputToTargets(out, &targets);
+  SetEstimate(node_->estimate(), &targets);  // what the step stood on (sensors mode)
   Eigen::VectorXd q_cmd = out.q_cmd.size() == dof_ ? out.q_cmd : q_prev_;
   const SafetyResult safe = guard_->Apply(q_prev_, out.pose.p, out.pose.h, &q_cmd);
   if (safe.speed_clamped) {

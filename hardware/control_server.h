@@ -12,6 +12,8 @@
 // one the targets are repeated (sensor-stale event); once no fresh sample came for
 // sensor_timeout of state time, the controller stops cleanly: it holds the last targets with
 // status invalid-input and the kStopped flag until the session ends (sensor-lost event).
+// Each step's targets carry the estimator's output (sensors mode; kNoEstimate without an
+// estimator, before the first step and once stopped); repeats carry the last step's.
 #include <cstdint>
 
 #include <Eigen/Core>

@@ -2,6 +2,7 @@
 #include "hardware/message_convert.h"
 
 #include <cstring>
+#include <limits>
 
 namespace capsim::hardware {
 namespace {
@@ -102,6 +103,28 @@ void TargetsToControlOutput(const JointTargets& t, controller::ControlOutput* ou
   out->wrench.torque = FromVec(t.torque);
   message_storage->assign(t.message.data(), strnlen(t.message.data(), t.message.size()));
   out->message = message_storage->c_str();
+}
+
+void SetEstimate(const controller::CapsuleEstimate* e, JointTargets* t) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  t->estimate_status = e ? static_cast<std::int32_t>(e->status) : JointTargets::kNoEstimate;
+  const bool ok = e && e->status == controller::EstimatorStatus::kOk;
+  t->estimate_p = ok ? ToVec(e->pose.p_c) : Vec3{nan, nan, nan};
+  t->estimate_h = ok ? ToVec(e->pose.h_c) : Vec3{nan, nan, nan};
+}
+
+bool TargetsToEstimate(const JointTargets& t, double time, controller::CapsuleEstimate* e) {
+  if (t.estimate_status == JointTargets::kNoEstimate) return false;
+  const int last = static_cast<int>(controller::EstimatorStatus::kInvalidConfig);
+  *e = controller::CapsuleEstimate{};
+  e->status = t.estimate_status >= 0 && t.estimate_status <= last
+                  ? static_cast<controller::EstimatorStatus>(t.estimate_status)
+                  : controller::EstimatorStatus::kInvalidSample;
+  e->message = controller::EstimatorStatusName(e->status);
+  e->pose.time = time;
+  e->pose.p_c = FromVec(t.estimate_p);
+  e->pose.h_c = FromVec(t.estimate_h);
+  return true;
 }
 
 }  // namespace capsim::hardware

@@ -28,4 +28,13 @@ void TargetsToControlOutput(const JointTargets& targets, controller::ControlOutp
                             std::string* message_storage);
 void SetMessage(const char* text, JointTargets* targets);
 
+// The estimator's output into the targets' estimate fields (nullptr: kNoEstimate, NaN pose). The
+// pose is copied only when the status is ok, as the estimator's pose is valid only then.
+void SetEstimate(const controller::CapsuleEstimate* estimate, JointTargets* targets);
+// The reverse, for what the simulator logs (status, pose.p_c, pose.h_c; pose.time = time; message
+// = the status name; the filter's internals do not cross the link). False for kNoEstimate. A
+// code this build does not know (a newer controller) counts as rejected: kInvalidSample.
+bool TargetsToEstimate(const JointTargets& targets, double time,
+                       controller::CapsuleEstimate* estimate);
+
 }  // namespace capsim::hardware

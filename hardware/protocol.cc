@@ -3,7 +3,9 @@
 //   JointState (72):   0 u32 joint_count, 4 u32 flags, 8 f64 q[8]
 //   JointTargets (240): 0 u32 joint_count, 4 u32 reply_to, 8 i32 status, 12 u32 flags,
 //                      16 f64 q_cmd[8], 80 f64 p_filtered[3], 104 f64 h_filtered[3],
-//                      128 f64 force[3], 152 f64 torque[3], 176 char message[64]
+//                      128 f64 force[3], 152 f64 torque[3], 176 char message[64],
+//                      240 i32 estimate_status, 244 u32 0, 248 f64 estimate_p[3],
+//                      272 f64 estimate_h[3]
 //   CapsulePose (48):  0 f64 p[3], 24 f64 h[3]
 //   SensorFrame (104): 0 f64 B_H0[3], 24 f64 B_H1[3], 48 u32 saturated, 52 u32 0,
 //                      56 f64 accel[3], 80 f64 gyro[3]
@@ -19,7 +21,7 @@
 namespace capsim::hardware {
 namespace {
 
-constexpr std::size_t kHelloSize = 8, kJointStateSize = 72, kTargetsSize = 240, kPoseSize = 48,
+constexpr std::size_t kHelloSize = 8, kJointStateSize = 72, kTargetsSize = 296, kPoseSize = 48,
                       kSensorSize = 104;
 constexpr std::uint32_t kTargetFlagMask = (1u << 8) - 1;
 
@@ -195,6 +197,9 @@ std::size_t Encode(const Packet& p, std::uint8_t* buf, std::size_t capacity) {
       std::array<char, kMessageTextSize> text = t.message;
       text.back() = '\0';  // always terminated on the wire
       w.Raw(text.data(), text.size());
+      w.I32(t.estimate_status);
+      w.U32(0);
+      w.Vec(t.estimate_p), w.Vec(t.estimate_h);
       break;
     }
     case MessageType::kCapsulePose:
@@ -263,9 +268,13 @@ DecodeStatus Decode(const std::uint8_t* data, std::size_t size, Packet* out) {
       for (double& q : t.q_cmd) q = r.F64();
       r.Vec(&t.p_filtered), r.Vec(&t.h_filtered), r.Vec(&t.force), r.Vec(&t.torque);
       r.Raw(t.message.data(), t.message.size());
+      t.estimate_status = r.I32();
+      const std::uint32_t reserved = r.U32();
+      r.Vec(&t.estimate_p), r.Vec(&t.estimate_h);
       if (t.joint_count > kMaxJoints) return DecodeStatus::kBadCount;
       if ((t.flags & ~kTargetFlagMask) != 0 || t.status < 0 || t.status > 255 ||
-          t.message.back() != '\0' || !FiniteJoints(t.q_cmd, t.joint_count)) {
+          t.estimate_status < JointTargets::kNoEstimate || t.estimate_status > 255 ||
+          reserved != 0 || t.message.back() != '\0' || !FiniteJoints(t.q_cmd, t.joint_count)) {
         return DecodeStatus::kBadValue;
       }
       break;

@@ -1,5 +1,5 @@
 #pragma once
-// The CapSim hardware protocol, version 1: the datagrams between capsim-control (the controller)
+// The CapSim hardware protocol, version 2: the datagrams between capsim-control (the controller)
 // and the arm and capsule electronics (or `capsim serve`, which plays both). Every datagram is one
 // packet: a 32-byte header and a payload whose size is fixed by the message type, all fields
 // little-endian, doubles as raw IEEE-754 binary64 bytes (so values cross the link bit for bit).
@@ -22,6 +22,10 @@
 // (MXT) does it: the controller sends, the arm answers every command with its joint state, and
 // one command per state is expected. Payload layouts: README "Hardware protocol" and protocol.cc.
 //
+// Version 2 (from 1): joint-targets grew from 240 to 296 payload bytes, appending the estimator's
+// status and pose (sensors mode), so that the arm side sees (and capsim serve logs) the estimate
+// the controller stepped on; a v1 peer's packets are rejected as bad-version.
+//
 // Decode never reads outside [data, data + size) and rejects (with a reason) anything that is not
 // exactly one well-formed packet: wrong magic, version, type, sizes, joint counts above
 // kMaxJoints, non-finite joint angles, an unterminated message text.
@@ -32,7 +36,7 @@
 namespace capsim::hardware {
 
 constexpr std::uint32_t kMagic = 0x4D495343;
-constexpr std::uint16_t kProtocolVersion = 1;
+constexpr std::uint16_t kProtocolVersion = 2;
 constexpr std::size_t kHeaderSize = 32;
 constexpr std::size_t kTrailerSize = 4;  // CRC-32
 constexpr int kMaxJoints = 8;
@@ -92,6 +96,12 @@ struct JointTargets {
   // diagnostics (what the simulator logs): filtered capsule pose, predicted wrench, W
   Vec3 p_filtered{}, h_filtered{}, force{}, torque{};
   std::array<char, kMessageTextSize> message{};  // status text, NUL-terminated
+  // the capsule estimator's output of the step these targets come from (sensors mode):
+  // controller::EstimatorStatus code (0 ok) or kNoEstimate (truth-noise mode: no estimator; or
+  // no step yet, or stopped); the pose (W) is what the estimator gave, NaN when it rejected
+  static constexpr std::int32_t kNoEstimate = -1;
+  std::int32_t estimate_status = kNoEstimate;  // -1 .. 255
+  Vec3 estimate_p{}, estimate_h{};             // capsule magnet centre, m; heading
 };
 
 struct CapsulePose {

@@ -87,6 +87,7 @@ bool RemoteEndpoint::TakeTargets(const Packet& p) {
     return false;
   }
   hardware::TargetsToControlOutput(p.targets, &out_, &message_);
+  has_estimate_ = hardware::TargetsToEstimate(p.targets, p.header.time, &estimate_);
   has_targets_ = true;
   newest_reply_ = p.targets.reply_to;
   newest_arrival_ = MonotonicSeconds();
@@ -100,6 +101,7 @@ void RemoteEndpoint::Hold(const Eigen::VectorXd& q_meas, double t, const char* w
     if (events_) events_->Log(EventKind::kWatchdog, t, why);
   }
   ++stats_.watchdog_ticks;
+  has_estimate_ = false;  // the held arm stands on no estimate
   out_ = controller::ControlOutput{};
   out_.q_cmd = q_hold_;
   out_.status = controller::ControlStatus::kInvalidInput;
@@ -163,6 +165,7 @@ const controller::ControlOutput& RemoteEndpoint::Tick(const controller::CapsuleM
     answered = has_targets_ && MonotonicSeconds() - newest_arrival_ <= options_.timeout;
     if (!has_targets_ && !holding_) {
       // start-up: the first answer cannot be there yet; hold without calling it a fault
+      has_estimate_ = false;
       out_ = controller::ControlOutput{};
       out_.q_cmd = q_meas;
       out_.status = controller::ControlStatus::kInvalidInput;

@@ -3,7 +3,10 @@
 // simulator plays the arm and the capsule electronics. Each control tick it sends the capsule
 // message (sensor port) and the measured joints (robot port) to capsim-control, which answers
 // with joint targets (hardware/protocol.h); the ControlOutput fields the closed loop uses (q_cmd,
-// status, message, filtered pose, predicted wrench, limit flags) come from that packet.
+// status, message, filtered pose, predicted wrench, limit flags) come from that packet, and so
+// does estimate() (sensors mode: the estimator's status and pose of the step behind the targets;
+// nullptr for a controller without an estimator and on ticks the watchdog holds), so the log's
+// est_* columns are the controller's, as in process.
 //
 //   lock-step: the tick waits for the targets that answer this tick's joint state, so the run
 //              is deterministic and, with the same code path and doubles sent as raw bytes,
@@ -52,6 +55,9 @@ class RemoteEndpoint : public ControllerEndpoint {
   // Throws std::runtime_error if capsim-control never says hello within connect_timeout.
   const controller::ControlOutput& Tick(const controller::CapsuleMessage& message,
                                         const Eigen::VectorXd& q_meas) override;
+  const controller::CapsuleEstimate* estimate() const override {
+    return has_estimate_ ? &estimate_ : nullptr;
+  }
 
   int robot_port() const { return robot_port_; }
   int sensor_port() const { return sensor_port_; }
@@ -78,6 +84,8 @@ class RemoteEndpoint : public ControllerEndpoint {
   double wall0_ = 0, t0_ = 0;     // real-time pacing origin
   bool paced_ = false;
   controller::ControlOutput out_;
+  controller::CapsuleEstimate estimate_;  // of the newest targets taken
+  bool has_estimate_ = false;             // ... and they carried one (not holding)
   std::string message_;
   RemoteStats stats_;
 };

@@ -146,6 +146,8 @@ TEST(ControlServer, TargetsEqualTheInProcessNodeBitForBit) {
     EXPECT_EQ(0, std::memcmp(t.force.data(), ref.wrench.force.data(), 24)) << k;
     EXPECT_EQ(0, std::memcmp(t.p_filtered.data(), ref.pose.p.data(), 24)) << k;
     EXPECT_STREQ(t.message.data(), ref.message);
+    // a truth-noise node has no estimator: the targets say so (sensors mode: serve_cli_test)
+    EXPECT_EQ(t.estimate_status, JointTargets::kNoEstimate);
     ++compared;
     // an imperfect servo: the arm lags its targets by a third of the step
     const Eigen::VectorXd q_cmd = GetJoints(t.joint_count, t.q_cmd);

@@ -1,4 +1,4 @@
-// Protocol v1: round trips bit for bit, the documented byte layout, and rejection (with the right
+// Protocol v2: round trips bit for bit, the documented byte layout, and rejection (with the right
 // reason) of every malformed datagram: wrong magic, version, type, sizes, counts, values.
 #include "hardware/protocol.h"
 
@@ -44,6 +44,9 @@ Packet MakePacket(MessageType type) {
   t.force = {-0.0, 1e-310, 5};
   t.torque = {1, 2, 3};
   std::strcpy(t.message.data(), "force limit: predicted |f| at or above control.max_force");
+  t.estimate_status = 5;  // no-convergence: the estimate may be NaN
+  t.estimate_p = {kOdd[7], std::nan(""), -0.0};
+  t.estimate_h = {kOdd[2], kOdd[3], kOdd[6]};
   p.pose.p = {0.2, -0.0, 0.02};
   p.pose.h = {kOdd[4], kOdd[5], kOdd[6]};
   p.sensors.B_H[0] = {1e-3, -2e-3, 3e-3};
@@ -86,6 +89,21 @@ TEST(Protocol, EveryTypeRoundTripsBitForBit) {
   EXPECT_TRUE(std::isnan(out.targets.p_filtered[2]));
   EXPECT_EQ(Bits(out.targets.force[0]), Bits(-0.0));
   EXPECT_STREQ(out.targets.message.data(), MakePacket(MessageType::kJointTargets).targets.message.data());
+  EXPECT_EQ(out.targets.estimate_status, 5);
+  EXPECT_EQ(Bits(out.targets.estimate_p[0]), Bits(kOdd[7]));
+  EXPECT_TRUE(std::isnan(out.targets.estimate_p[1]));
+  EXPECT_EQ(Bits(out.targets.estimate_p[2]), Bits(-0.0));
+  EXPECT_EQ(Bits(out.targets.estimate_h[1]), Bits(kOdd[3]));
+  // the appended v2 fields sit where the README table puts them (after the message text)
+  std::int32_t status;
+  std::memcpy(&status, b.data() + 32 + 240, 4);  // host order: the test machine is little-endian
+  EXPECT_EQ(status, 5);
+  double p0;
+  std::memcpy(&p0, b.data() + 32 + 248, 8);
+  EXPECT_EQ(Bits(p0), Bits(kOdd[7]));
+  double h2;
+  std::memcpy(&h2, b.data() + 32 + 272 + 16, 8);
+  EXPECT_EQ(Bits(h2), Bits(kOdd[6]));
 }
 
 TEST(Protocol, HeaderLayoutIsLittleEndianAsDocumented) {
@@ -93,7 +111,7 @@ TEST(Protocol, HeaderLayoutIsLittleEndianAsDocumented) {
   ASSERT_EQ(b.size(), 32u + 72u + 4u);
   const std::uint8_t magic[] = {0x43, 0x53, 0x49, 0x4D};  // "CSIM"
   EXPECT_EQ(0, std::memcmp(b.data(), magic, 4));
-  EXPECT_EQ(b[4], 1);  // version 1
+  EXPECT_EQ(b[4], 2);  // version 2
   EXPECT_EQ(b[5], 0);
   EXPECT_EQ(b[6], 2);  // joint-state
   EXPECT_EQ(b[8], 72);  // payload size
@@ -113,7 +131,7 @@ TEST(Protocol, HeaderLayoutIsLittleEndianAsDocumented) {
 TEST(Protocol, PayloadSizesAreTheDocumentedOnes) {
   EXPECT_EQ(PayloadSize(MessageType::kHello), 8u);
   EXPECT_EQ(PayloadSize(MessageType::kJointState), 72u);
-  EXPECT_EQ(PayloadSize(MessageType::kJointTargets), 240u);
+  EXPECT_EQ(PayloadSize(MessageType::kJointTargets), 296u);  // v1: 240
   EXPECT_EQ(PayloadSize(MessageType::kCapsulePose), 48u);
   EXPECT_EQ(PayloadSize(MessageType::kSensorFrame), 104u);
   EXPECT_EQ(PayloadSize(MessageType::kBye), 0u);
@@ -164,7 +182,9 @@ TEST(Protocol, MalformedPacketsAreRejectedWithTheirReason) {
   }
   {
     std::vector<std::uint8_t> b = good;
-    b[4] = 2;  // version 2
+    b[4] = 1;  // a version-1 peer (joint-targets 56 bytes shorter)
+    EXPECT_EQ(DecodeBytes(b), DecodeStatus::kBadVersion);
+    b[4] = 3;  // a newer one
     EXPECT_EQ(DecodeBytes(b), DecodeStatus::kBadVersion);
   }
   for (std::uint16_t type : {0, 7, 0xFFFF}) {
@@ -204,6 +224,19 @@ TEST(Protocol, MalformedPacketsAreRejectedWithTheirReason) {
   {
     std::vector<std::uint8_t> b = Bytes(MakePacket(MessageType::kJointTargets));
     b[32 + 176 + 63] = 'x';  // message text without its terminating NUL
+    EXPECT_EQ(DecodeBytes(Resealed(b)), DecodeStatus::kBadValue);
+  }
+  {
+    const std::vector<std::uint8_t> t = Bytes(MakePacket(MessageType::kJointTargets));
+    std::vector<std::uint8_t> b = t;
+    PutU32(&b, 32 + 240, static_cast<std::uint32_t>(-2));  // estimate status below kNoEstimate
+    EXPECT_EQ(DecodeBytes(Resealed(b)), DecodeStatus::kBadValue);
+    PutU32(&b, 32 + 240, static_cast<std::uint32_t>(JointTargets::kNoEstimate));
+    EXPECT_EQ(DecodeBytes(Resealed(b)), DecodeStatus::kOk);
+    PutU32(&b, 32 + 240, 256);  // above the code range
+    EXPECT_EQ(DecodeBytes(Resealed(b)), DecodeStatus::kBadValue);
+    b = t;
+    PutU32(&b, 32 + 244, 1);  // the reserved word after it
     EXPECT_EQ(DecodeBytes(Resealed(b)), DecodeStatus::kBadValue);
   }
   EXPECT_EQ(DecodeBytes({}), DecodeStatus::kTooShort);

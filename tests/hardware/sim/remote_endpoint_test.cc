@@ -90,6 +90,7 @@ TEST(RemoteEndpoint, LockStepAnswersEqualTheInProcessNodeBitForBit) {
     EXPECT_EQ(0, std::memcmp(remote.pose.p.data(), local.pose.p.data(), 24)) << k;
     EXPECT_EQ(0, std::memcmp(remote.wrench.force.data(), local.wrench.force.data(), 24)) << k;
     EXPECT_STREQ(remote.message, local.message);
+    EXPECT_EQ(endpoint->estimate(), nullptr);  // as local: no estimator in truth-noise mode
     q = local.q_cmd;
   }
   EXPECT_EQ(endpoint->stats().answered, 50u);

@@ -1,6 +1,7 @@
 // capsim serve + capsim-control end to end (the two programs over loopback UDP) against the
 // in-process `capsim run` on a short piece of scenes/sine.yaml: lock-step gives the same log.csv
-// byte for byte (every joint target, pose and force of every tick); real-time mode the same
+// byte for byte (every joint target, pose and force of every tick), in truth-noise and in
+// sensors mode (estimates included); real-time mode the same
 // metrics within noise; bad input exits 2 with nothing on stdout.
 #include <algorithm>
 #include <filesystem>
@@ -34,16 +35,18 @@ struct Served {
 };
 
 // Starts capsim-control first (it repeats its hello until the arm answers), then capsim serve.
-void Serve(const std::string& out, const std::vector<std::string>& serve_flags, Served* s) {
+// extra: --set overrides for both programs (after Sets()).
+void Serve(const std::string& out, const std::vector<std::string>& serve_flags, Served* s,
+           const std::vector<std::string>& extra = {}) {
   const int robot = FreeUdpPort();
   int sensor = FreeUdpPort();
   while (sensor == robot) sensor = FreeUdpPort();
   s->control.Start("capsim-control",
-                   With(With({Scene()}, Sets()),
+                   With(With(With({Scene()}, Sets()), extra),
                         {"--robot-port", std::to_string(robot), "--sensor-port",
                          std::to_string(sensor), "--timeout", "20", "--events", out + ".events.csv"}),
                    std::filesystem::path(out).filename().string() + "_control");
-  s->serve.Start("capsim", With(With({"serve", Scene()}, Sets()),
+  s->serve.Start("capsim", With(With(With({"serve", Scene()}, Sets()), extra),
                                 With({"--robot-port", std::to_string(robot), "--sensor-port",
                                       std::to_string(sensor), "--out", out, "--timeout", "10"},
                                      serve_flags)),
@@ -51,6 +54,23 @@ void Serve(const std::string& out, const std::vector<std::string>& serve_flags, 
   s->serve.Wait();
   s->control.Wait();
 }
+
+std::vector<std::string> Split(const std::string& text, char sep) {
+  std::vector<std::string> parts;
+  std::string::size_type begin = 0;
+  for (;;) {
+    const std::string::size_type end = text.find(sep, begin);
+    parts.push_back(text.substr(begin, end == std::string::npos ? std::string::npos : end - begin));
+    if (end == std::string::npos) return parts;
+    begin = end + 1;
+  }
+}
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines = Split(text, '\n');
+  if (!lines.empty() && lines.back().empty()) lines.pop_back();
+  return lines;
+}
+std::vector<std::string> Fields(const std::string& line) { return Split(line, ','); }
 
 nlohmann::json Summary(const std::string& dir) {
   return nlohmann::json::parse(ReadAll(dir + "/summary.json"));
@@ -80,6 +100,75 @@ TEST(ServeCli, LockStepEqualsTheInProcessRunBitForBit) {
   EXPECT_EQ(hw["watchdog_ticks"], 0);
   EXPECT_EQ(hw["ticks"], hw["answered"]);
   EXPECT_NE(s.control.out.find("session: bye"), std::string::npos) << s.control.out;
+}
+
+// localization.mode sensors: capsim serve sends the simulated Hall triplets and IMU as
+// sensor-frame packets, capsim-control runs the estimator, and the estimate it stepped on comes
+// back in the joint-targets packet (protocol v2), so the est_* and estimator_status columns are
+// the controller's, as in process. Two variants: the committed scene's estimator (every tick
+// estimated on this stretch) and one with a 0.2% residual gate, which rejects about a quarter
+// of the samples (no-convergence: the node holds with the estimator's message), so the
+// rejection path is compared byte for byte too.
+TEST(ServeCli, LockStepEqualsTheInProcessRunBitForBitInSensorsMode) {
+  const std::vector<std::string> sensors = {"--set", "localization.mode=sensors"};
+  const std::vector<std::string> strict = {
+      "--set", "localization.mode=sensors", "--set",
+      "localization.sensors.estimator.max_relative_residual=0.002"};
+  int variant = 0;
+  for (const std::vector<std::string>& extra : {sensors, strict}) {
+    SCOPED_TRACE(variant == 0 ? "sensors" : "sensors, strict residual gate");
+    const std::string in_process = TempPath("run_sensors" + std::to_string(variant)),
+                      served = TempPath("serve_sensors" + std::to_string(variant));
+    Process run;
+    run.Start("capsim",
+              With(With(With({"run", Scene()}, Sets()), extra), {"--trials", "1", "--out", in_process}),
+              "run_sensors" + std::to_string(variant));
+    run.Wait();
+    Served s;
+    Serve(served, {"--lock-step"}, &s, extra);
+    ASSERT_EQ(s.serve.exit_code, run.exit_code) << s.serve.err;
+    EXPECT_EQ(s.control.exit_code, 0) << s.control.err << s.control.out;
+    const std::string a = ReadAll(in_process + "/log.csv"), b = ReadAll(served + "/log.csv");
+    ASSERT_GT(a.size(), 1000u);
+    EXPECT_TRUE(a == b) << "log.csv differs between capsim run and capsim serve + capsim-control";
+    // the comparison covers estimates: the rows carry estimator codes, ok ones with a finite
+    // pose (a run whose est_* columns were all NaN would compare equal for the wrong reason)
+    const std::vector<std::string> rows = Lines(a);
+    const std::vector<std::string> header = Fields(rows.at(0));
+    const auto col = [&](const std::string& name) {
+      const auto it = std::find(header.begin(), header.end(), name);
+      EXPECT_NE(it, header.end()) << name;
+      return static_cast<std::size_t>(it - header.begin());
+    };
+    const std::size_t status_col = col("estimator_status [code]"), x_col = col("est_x [m]");
+    int ok = 0, rejected = 0;
+    for (std::size_t i = 2; i < rows.size(); ++i) {  // row 1 is t = 0, before any tick
+      const std::vector<std::string> f = Fields(rows[i]);
+      ASSERT_GT(f.size(), std::max(status_col, x_col)) << i;
+      if (f[status_col] == "0") {
+        ++ok;
+        EXPECT_NE(f[x_col], "nan") << i;
+      } else {
+        ++rejected;
+        EXPECT_EQ(f[x_col], "nan") << i;
+      }
+    }
+    EXPECT_GT(ok, 50);
+    if (variant == 0) EXPECT_EQ(rejected, 0);
+    if (variant == 1) EXPECT_GT(rejected, 5);
+    const nlohmann::json ja = Summary(in_process), jb = Summary(served);
+    for (const char* key : {"lateral_deviation_mean_mm", "heading_error_mean_rad",
+                            "estimate_position_error_mean_mm", "estimate_heading_error_max_rad",
+                            "estimate_rejected_ticks", "max_magnetic_force_N", "metric_samples"}) {
+      ASSERT_TRUE(ja.contains(key)) << key;
+      EXPECT_EQ(ja[key], jb[key]) << key;  // exactly: the same numbers
+    }
+    EXPECT_EQ(jb["localization_mode"], "sensors");
+    const nlohmann::json hw = nlohmann::json::parse(ReadAll(served + "/hardware.json"));
+    EXPECT_EQ(hw["watchdog_ticks"], 0);
+    EXPECT_EQ(hw["ticks"], hw["answered"]);
+    ++variant;
+  }
 }
 
 TEST(ServeCli, RealTimeGivesTheSameMetricsWithinNoise) {

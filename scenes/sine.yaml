@@ -48,6 +48,10 @@ capsule:
   magnet_offset: [0, 0, 0]
   magnet: {radius: 0.00555625, length: 0.0111125, remanence: 1.48}   # K&J D77-N52
   friction: 0.3
+  # rolling resistance, m (c_rr = 0.01 for the 10 mm radius): without it the flat shell rocks about
+  # its own axis on the plate (tests/sim/capsule_rolling_test.cc); 1e-4 stops a 4 mm side step's
+  # rocking within ~0.1 mm of the new equilibrium
+  rolling_friction: 1.0e-4
   initial: {position: [0.2, 0.0, 0.020], rpy: [0.0, 1.5707963267948966, 0.0]}   # Cz = +x
   mesh: ../urdf/meshes/capsule.obj
   mesh_scale: [0.001, 0.001, 0.001]

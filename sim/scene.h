@@ -43,6 +43,16 @@ struct CapsuleSpec {
   Eigen::Vector3d magnet_offset = Eigen::Vector3d::Zero();  // p_CcmCm_C: magnet centre from COM, m
   magnetics::CylinderMagnet magnet = magnetics::kPaperCapsule;  // magnetized along Cz (the heading)
   double friction = 0.3;            // Coulomb coefficient against barriers and floor
+  // Rolling and spinning resistance against barriers and floor, m: the contact resists rolling
+  // (about the axes in the contact plane) and spinning (about the normal) with a torque of up to
+  // this length times the normal force. A rigid cylinder on a rigid plate has none; on tissue or a
+  // compliant shell the contact patch gives some (rolling resistance coefficient = this / radius).
+  // Measured (tests/sim/capsule_rolling_test.cc): with none, the flat-ended shell (a cylinder)
+  // pressed against a plate gains roll energy without input in Bullet's cylinder-box contact, from
+  // a standing start to ~150 rad/s in 3 s; 1e-5 m (c_rr = 0.001, steel on steel) already holds it
+  // still. Hence the default.
+  double rolling_friction = 1e-5;
+  double spinning_friction = 0;
   PoseSpec initial;                 // X_WC at t = 0 (Cz = heading); key absent: resting on the default floor, (0, 0, radius), heading +x
   std::string mesh;                 // visual mesh (absolute path after loading); empty: a primitive
   Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();  // mesh units to m, per axis (as URDF scale)

@@ -44,6 +44,8 @@ void ParseCapsuleSection(const scene_yaml::SourceInfo& src, const YAML::Node& no
   ReadMagnet(magnet, &c.magnet);
   magnet.Finish();
   r.Read("friction", &c.friction, Range::Closed(0, 10));
+  r.Read("rolling_friction", &c.rolling_friction, Range::Closed(0, c.radius));
+  r.Read("spinning_friction", &c.spinning_friction, Range::Closed(0, c.radius));
   if (!r.Read("initial", &c.initial)) {
     // resting on the default floor (top at z = 0), horizontal, heading +x (Cz = Ry(pi/2) z = x)
     c.initial = PoseSpec{Eigen::Vector3d(0, 0, c.radius), Eigen::Vector3d(0, 0.5 * magnetics::kPi, 0)};

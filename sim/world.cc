@@ -28,6 +28,17 @@ btScalar MinFriction(const btCollisionObject* a, const btCollisionObject* b) {
   return std::min(a->getFriction(), b->getFriction());
 }
 
+// Rolling and spinning resistance are properties of the capsule's contact (lengths, m) and the
+// static boxes carry none: the pair gets the larger one, not Bullet's default product with the
+// other body's sliding friction (which would make capsule.rolling_friction mean something else on
+// every barrier).
+btScalar MaxRollingFriction(const btCollisionObject* a, const btCollisionObject* b) {
+  return std::max(a->getRollingFriction(), b->getRollingFriction());
+}
+btScalar MaxSpinningFriction(const btCollisionObject* a, const btCollisionObject* b) {
+  return std::max(a->getSpinningFriction(), b->getSpinningFriction());
+}
+
 }  // namespace
 
 struct World::Bullet {
@@ -65,6 +76,8 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
   if (!(dt_ > 0)) throw SceneError(where + ": physics.dt: expected > 0");
 
   gCalculateCombinedFrictionCallback = &MinFriction;
+  gCalculateCombinedRollingFrictionCallback = &MaxRollingFriction;
+  gCalculateCombinedSpinningFrictionCallback = &MaxSpinningFriction;
   bt_->world = std::make_unique<tether::TetherDynamicsWorld>(&bt_->dispatcher, &bt_->broadphase,
                                                               &bt_->solver, &bt_->config);
   btMultiBodyDynamicsWorld* w = bt_->world.get();
@@ -124,6 +137,8 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
   cb.mass = scene.capsule.mass;
   cb.inertia = scene.capsule.inertia;
   cb.friction = scene.capsule.friction;
+  cb.rolling_friction = scene.capsule.rolling_friction;
+  cb.spinning_friction = scene.capsule.spinning_friction;
   cb.X_WC = scene.capsule.initial.ToIsometry();
   tether::TetherBuildOptions to;
   to.spring_mode = options.spring_mode;

@@ -241,6 +241,8 @@ std::unique_ptr<TetherBody> BuildTether(const TetherParams& params, const Capsul
       shell = cylinder;
     }
     add_collider(t->capsule_link_, shell, capsule->friction, kGroupCapsule);
+    t->colliders_.back()->setRollingFriction(capsule->rolling_friction);
+    t->colliders_.back()->setSpinningFriction(capsule->spinning_friction);
   }
   t->springs_ = std::make_unique<JointSprings>(mb, std::move(elastic), options.spring_mode);
 

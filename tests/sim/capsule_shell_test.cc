@@ -25,6 +25,9 @@ Scene PressedUnderOffsetEpm(double end_radius) {
   s.barriers.push_back(plate);
   s.capsule.mass = 0.012;
   s.capsule.end_radius = end_radius;
+  // the shape alone decides here: no rolling resistance (whose torque would slow the ball-like
+  // shell's roll to the field; capsule_rolling_test.cc covers it)
+  s.capsule.rolling_friction = 0;
   s.capsule.initial.position = Eigen::Vector3d(0, 0, 0.0199);
   s.capsule.initial.rpy = Eigen::Vector3d(0, M_PI / 2, 0);  // heading +x
   s.tether.links = 1;

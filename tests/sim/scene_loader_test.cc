@@ -502,6 +502,10 @@ TEST(SceneBadInput, OutOfRangeValuesAreRejected) {
               ContainsRegex(At("bad\\.yaml", 5, "epm\\.remanence") + "expected a finite number in \\(0, 2\\]"));
   EXPECT_THAT(LoadError(MinimalArm() + "barriers:\n  - {name: p, size: [1, 0, 1]}\n"),
               ContainsRegex(At("bad\\.yaml", 5, "barriers\\[0\\]\\.size\\[1\\]") + "expected a finite number in \\(0, 100\\]"));
+  EXPECT_THAT(LoadError(MinimalArm() + "capsule:\n  rolling_friction: -1e-4\n"),
+              ContainsRegex(At("bad\\.yaml", 5, "capsule\\.rolling_friction") + "expected a finite number in \\[0, 0\\.01\\]"));
+  EXPECT_THAT(LoadError(MinimalArm() + "capsule:\n  spinning_friction: 0.5\n"),
+              ContainsRegex(At("bad\\.yaml", 5, "capsule\\.spinning_friction") + "expected a finite number in \\[0, 0\\.01\\]"));
   EXPECT_THAT(LoadError(MinimalArm() + "capsule:\n  length: 0.015\n"),
               ContainsRegex(At("bad\\.yaml", 5, "capsule\\.length") + "expected at least the diameter"));
   EXPECT_THAT(LoadError(MinimalArm() + "capsule:\n  inertia: [1e-6, 1e-6, 5e-6]\n"),

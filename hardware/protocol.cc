@@ -1,7 +1,7 @@
 // Packet encoding and decoding (see protocol.h). Payload layouts (offsets from the payload start):
 //   Hello (8):         0 u32 dof, 4 u32 role
 //   JointState (72):   0 u32 joint_count, 4 u32 flags, 8 f64 q[8]
-//   JointTargets (240): 0 u32 joint_count, 4 u32 reply_to, 8 i32 status, 12 u32 flags,
+//   JointTargets (296): 0 u32 joint_count, 4 u32 reply_to, 8 i32 status, 12 u32 flags,
 //                      16 f64 q_cmd[8], 80 f64 p_filtered[3], 104 f64 h_filtered[3],
 //                      128 f64 force[3], 152 f64 torque[3], 176 char message[64],
 //                      240 i32 estimate_status, 244 u32 0, 248 f64 estimate_p[3],

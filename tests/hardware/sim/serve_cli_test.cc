@@ -1,8 +1,8 @@
 // capsim serve + capsim-control end to end (the two programs over loopback UDP) against the
 // in-process `capsim run` on a short piece of scenes/sine.yaml: lock-step gives the same log.csv
 // byte for byte (every joint target, pose and force of every tick), in truth-noise and in
-// sensors mode (estimates included); real-time mode the same
-// metrics within noise; bad input exits 2 with nothing on stdout.
+// sensors mode (estimates included); real-time mode the same metrics within noise; bad input
+// exits 2 with nothing on stdout.
 #include <algorithm>
 #include <filesystem>
 #include <string>

@@ -8,12 +8,14 @@
 #include <cstring>
 #include <memory>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "hardware/fault_injecting_channel.h"
 #include "hardware/message_convert.h"
+#include "magnetics/cylinder_field.h"
 #include "memory_channel.h"
 #include "sim/scene_chain.h"
 #include "sim/scene_control_node.h"
@@ -40,6 +42,14 @@ struct Session {
   // faults: on the arm -> controller and capsule -> controller directions, and controller -> arm
   explicit Session(const FaultSpec* to_controller = nullptr, const FaultSpec* to_arm = nullptr,
                    double max_joint_speed = 0, ControlServerOptions options = Options()) {
+    Start(to_controller, to_arm, max_joint_speed, options);
+  }
+  // another scene (e.g. localization.mode sensors) for the node and the reference
+  explicit Session(sim::Scene other) : scene(std::move(other)) {
+    Start(nullptr, nullptr, 0, Options());
+  }
+  void Start(const FaultSpec* to_controller, const FaultSpec* to_arm, double max_joint_speed,
+             ControlServerOptions options) {
     magnets.epm = scene.epm;
     magnets.capsule = scene.capsule.magnet;
     SafetyLimits limits;
@@ -159,6 +169,74 @@ TEST(ControlServer, TargetsEqualTheInProcessNodeBitForBit) {
   EXPECT_EQ(s.server->stats().steps, 60u);
   EXPECT_EQ(s.server->stats().speed_clamps + s.server->stats().force_holds, 0u);
   EXPECT_EQ(s.events.count(EventKind::kPacketLost) + s.events.count(EventKind::kPacketDropped), 0u);
+}
+
+// What the capsule electronics would read with the capsule magnet centre at p_WCm, heading h_W
+// and the EPM where forward kinematics of q puts it: the same field model as sim/hall_sensor.cc
+// (the EPM's exact cylinder field in each triplet's axes plus the capsule magnet's own field, the
+// estimator's calibration), without noise; the IMU at rest (+g up, no rotation).
+controller::SensorFrame SensorsAt(const sim::Scene& scene, const controller::KinematicChain& chain,
+                                  const Eigen::VectorXd& q, double t, const Eigen::Vector3d& p_WCm,
+                                  const Eigen::Vector3d& h_W) {
+  const controller::CapsuleEstimatorParams params = sim::MakeSceneEstimatorParams(scene);
+  const Eigen::Isometry3d X_WE = controller::CalcEpmPose(chain, q);
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), h_W).toRotationMatrix();
+  X_WC.translation() = p_WCm - X_WC.linear() * params.p_CCm_C;
+  controller::SensorFrame f;
+  f.time = t;
+  for (int k = 0; k < controller::kHallTriplets; ++k) {
+    const controller::HallMount& h = params.hall[k];
+    const Eigen::Vector3d p_WH = X_WC * h.p_CH_C;
+    const Eigen::Vector3d B_W =
+        X_WE.linear() * magnetics::CalcCylinderField(scene.epm, X_WE.inverse() * p_WH);
+    f.B_Hk[k] = h.R_CH.transpose() * (X_WC.linear().transpose() * B_W) + h.B_residual_H;
+  }
+  f.accel_I = params.R_CI.transpose() * (X_WC.linear().transpose() * -scene.physics.gravity);
+  return f;
+}
+
+// Sensors mode: the targets carry the estimate the step stood on (protocol v2), bit for bit the
+// in-process node's (status and pose), with q_cmd equal too; the Eigen-only build's counterpart of
+// serve_cli_test's sensors-mode lock-step run.
+TEST(ControlServer, SensorsModeTargetsCarryTheInProcessEstimateBitForBit) {
+  Session s(sim::LoadScene(std::string(CAPSIM_SOURCE_DIR) + "/scenes/sine.yaml",
+                           {"localization.mode=sensors"}));
+  s.WaitForHellos();
+  Eigen::VectorXd q = s.scene.arm.q0;
+  int ok = 0;
+  for (int k = 0; k < 40; ++k) {
+    const Eigen::Vector3d p(0.2 + 1e-4 * k, 0.002 * std::sin(0.3 * k), 0.02);
+    const Eigen::Vector3d h = Eigen::Vector3d(1, 0.05 * std::cos(0.2 * k), 0).normalized();
+    controller::CapsuleMessage m;
+    m.kind = controller::CapsuleMessage::Kind::kSensors;
+    m.sensors = SensorsAt(s.scene, s.chain, q, 0.01 * k, p, h);
+    Packet sample;
+    CapsuleMessageToPacket(m, &sample);
+    s.capsule->Send(&sample);
+    JointTargets t;
+    ASSERT_TRUE(s.Tick(k, q, &t)) << k;
+    const controller::ControlOutput& ref = s.reference->Step(m, q);
+    const controller::CapsuleEstimate* e = s.reference->estimate();
+    ASSERT_NE(e, nullptr);
+    ASSERT_EQ(t.estimate_status, static_cast<int>(e->status)) << k;
+    if (e->status == controller::EstimatorStatus::kOk) {
+      ++ok;
+      EXPECT_EQ(0, std::memcmp(t.estimate_p.data(), e->pose.p_c.data(), 24)) << k;
+      EXPECT_EQ(0, std::memcmp(t.estimate_h.data(), e->pose.h_c.data(), 24)) << k;
+    } else {
+      EXPECT_TRUE(std::isnan(t.estimate_p[0])) << k;
+    }
+    EXPECT_EQ(t.status, static_cast<int>(ref.status)) << k;
+    EXPECT_EQ(0, std::memcmp(t.q_cmd.data(), ref.q_cmd.data(), sizeof(double) * ref.q_cmd.size()))
+        << k;
+    q = q + (GetJoints(t.joint_count, t.q_cmd) - q) * (2.0 / 3.0);
+  }
+  // noise-free frames of a capsule under the EPM: the estimator accepts them (else the
+  // comparison above would only have seen NaN poses)
+  EXPECT_GE(ok, 30);
+  s.Bye();
+  EXPECT_EQ(s.Join(), ServerExit::kBye);
 }
 
 TEST(ControlServer, StatesBetweenControlTicksGetTheLastTargetsAgain) {

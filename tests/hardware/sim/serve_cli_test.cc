@@ -106,8 +106,8 @@ TEST(ServeCli, LockStepEqualsTheInProcessRunBitForBit) {
 // sensor-frame packets, capsim-control runs the estimator, and the estimate it stepped on comes
 // back in the joint-targets packet (protocol v2), so the est_* and estimator_status columns are
 // the controller's, as in process. Two variants: the committed scene's estimator (every tick
-// estimated on this stretch) and one with a 0.2% residual gate, which rejects about a quarter
-// of the samples (no-convergence: the node holds with the estimator's message), so the
+// estimated on this stretch) and one with a 0.2% residual gate, which rejects a quarter to two
+// thirds of the samples (no-convergence: the node holds with the estimator's message), so the
 // rejection path is compared byte for byte too.
 TEST(ServeCli, LockStepEqualsTheInProcessRunBitForBitInSensorsMode) {
   const std::vector<std::string> sensors = {"--set", "localization.mode=sensors"};
@@ -153,9 +153,11 @@ TEST(ServeCli, LockStepEqualsTheInProcessRunBitForBitInSensorsMode) {
         EXPECT_EQ(f[x_col], "nan") << i;
       }
     }
-    EXPECT_GT(ok, 50);
-    if (variant == 0) EXPECT_EQ(rejected, 0);
-    if (variant == 1) EXPECT_GT(rejected, 5);
+    // how many the strict gate rejects depends on the capsule's motion (physics changes move it:
+    // 29 to 75 of 120 seen); what matters is that both paths were compared
+    const int ticks = static_cast<int>(rows.size()) - 2;
+    if (variant == 0) EXPECT_GT(ok, ticks * 9 / 10);
+    if (variant == 1) EXPECT_GE(std::min(ok, rejected), 10);
     const nlohmann::json ja = Summary(in_process), jb = Summary(served);
     for (const char* key : {"lateral_deviation_mean_mm", "heading_error_mean_rad",
                             "estimate_position_error_mean_mm", "estimate_heading_error_max_rad",

@@ -15,31 +15,15 @@
 #include <gtest/gtest.h>
 
 #include "sim/world.h"
+#include "tests/sim/pressed_capsule_scene.h"
 
 namespace capsim::sim {
 namespace {
 
 Scene PressedUnderEpm(double rolling_friction) {
-  Scene s;
-  BoxSpec plate;
-  plate.name = "plate";
-  plate.pose.position = Eigen::Vector3d(0, 0, 0.0325);
-  plate.size = Eigen::Vector3d(0.4, 0.4, 0.005);
-  s.barriers.push_back(plate);
-  s.capsule.mass = 0.012;
+  Scene s = test_scenes::PressedCapsuleScene();
   s.capsule.end_radius = 0.002;
   s.capsule.rolling_friction = rolling_friction;
-  s.capsule.initial.position = Eigen::Vector3d(0, 0, 0.0199);
-  s.capsule.initial.rpy = Eigen::Vector3d(0, M_PI / 2, 0);  // heading +x
-  s.tether.links = 1;
-  s.tether.length = 0.01;
-  s.tether.mass = 1e-6;
-  s.tether.diameter = 0.002;
-  s.tether.bending_stiffness = 1e-7;
-  s.tether.torsional_stiffness = 1e-7;
-  s.tether.damping = 1e-8;
-  s.tether.anchor_fixed = false;
-  s.tether.anchor.position = Eigen::Vector3d(-0.011 - 0.01, 0, 0.0199);
   return s;
 }
 
@@ -52,9 +36,7 @@ struct Rolling {
 // 3 s under the EPM centred above the capsule; at 0.5 s the EPM moves side_step_y sideways.
 Rolling RunUnderEpm(double rolling_friction, double side_step_y) {
   World world(PressedUnderEpm(rolling_friction), nullptr);
-  Eigen::Isometry3d X_WE = Eigen::Isometry3d::Identity();
-  X_WE.linear() = Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();  // Ez = -x
-  X_WE.translation() = Eigen::Vector3d(0, 0, 0.12);
+  Eigen::Isometry3d X_WE = test_scenes::EpmAbove();
   world.SetEpmPose(X_WE);
   Rolling out;
   const int steps = 3000, window = 500;

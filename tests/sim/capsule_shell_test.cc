@@ -12,43 +12,25 @@
 #include <gtest/gtest.h>
 
 #include "sim/world.h"
+#include "tests/sim/pressed_capsule_scene.h"
 
 namespace capsim::sim {
 namespace {
 
 Scene PressedUnderOffsetEpm(double end_radius) {
-  Scene s;
-  BoxSpec plate;
-  plate.name = "plate";
-  plate.pose.position = Eigen::Vector3d(0, 0, 0.0325);
-  plate.size = Eigen::Vector3d(0.4, 0.4, 0.005);
-  s.barriers.push_back(plate);
-  s.capsule.mass = 0.012;
+  Scene s = test_scenes::PressedCapsuleScene();
   s.capsule.end_radius = end_radius;
   // the shape alone decides here: no rolling resistance (whose torque would slow the ball-like
   // shell's roll to the field; capsule_rolling_test.cc covers it)
   s.capsule.rolling_friction = 0;
-  s.capsule.initial.position = Eigen::Vector3d(0, 0, 0.0199);
-  s.capsule.initial.rpy = Eigen::Vector3d(0, M_PI / 2, 0);  // heading +x
-  s.tether.links = 1;
-  s.tether.length = 0.01;
-  s.tether.mass = 1e-6;
-  s.tether.diameter = 0.002;
-  s.tether.bending_stiffness = 1e-7;
-  s.tether.torsional_stiffness = 1e-7;
-  s.tether.damping = 1e-8;
-  s.tether.anchor_fixed = false;
-  s.tether.anchor.position = Eigen::Vector3d(-0.011 - 0.01, 0, 0.0199);
   return s;
 }
 
 // Pitch of the heading out of the barrier plane, rad, after 1 s under the offset EPM.
 double PitchAfterOneSecond(double end_radius) {
   World world(PressedUnderOffsetEpm(end_radius), nullptr);
-  Eigen::Isometry3d X_WE = Eigen::Isometry3d::Identity();
-  X_WE.linear() = Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();  // Ez = -x
-  X_WE.translation() = Eigen::Vector3d(-0.005, 0, 0.12);  // 5 mm behind: the field tilts the nose up
-  world.SetEpmPose(X_WE);
+  // 5 mm behind: the field tilts the nose up
+  world.SetEpmPose(test_scenes::EpmAbove(Eigen::Vector3d(-0.005, 0, 0)));
   for (int i = 0; i < 1000; ++i) {
     const StepResult r = world.Step();
     EXPECT_TRUE(r.ok()) << r.message;

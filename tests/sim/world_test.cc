@@ -8,6 +8,7 @@
 
 #include "magnetics/cylinder_field.h"
 #include "sim/world.h"
+#include "tests/sim/pressed_capsule_scene.h"
 
 namespace capsim::sim {
 namespace {
@@ -92,34 +93,8 @@ TEST(World, EnergyNeverGrowsWithImplicitSpringsAndDamping) {
 // Capsule pressed from below against a plate (underside z = 0.030) by the EPM 0.1 m above it,
 // magnetized along -x, so the mid-plane field at the capsule points along +x (the capsule's
 // heading). A 1-link, near-massless free tether (1e-6 kg) leaves the capsule's balance alone.
-Scene PressedCapsuleScene() {
-  Scene s;
-  BoxSpec plate;
-  plate.name = "plate";
-  plate.pose.position = Eigen::Vector3d(0, 0, 0.0325);
-  plate.size = Eigen::Vector3d(0.4, 0.4, 0.005);
-  s.barriers.push_back(plate);
-  s.capsule.mass = 0.012;
-  s.capsule.initial.position = Eigen::Vector3d(0, 0, 0.0199);
-  s.capsule.initial.rpy = Eigen::Vector3d(0, M_PI / 2, 0);
-  s.tether.links = 1;
-  s.tether.length = 0.01;
-  s.tether.mass = 1e-6;
-  s.tether.diameter = 0.002;
-  s.tether.bending_stiffness = 1e-7;
-  s.tether.torsional_stiffness = 1e-7;
-  s.tether.damping = 1e-8;
-  s.tether.anchor_fixed = false;
-  s.tether.anchor.position = Eigen::Vector3d(-0.011 - 0.01, 0, 0.0199);
-  return s;
-}
-
-Eigen::Isometry3d EpmAbove() {
-  Eigen::Isometry3d X_WE = Eigen::Isometry3d::Identity();
-  X_WE.linear() = Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();  // Ez = -x
-  X_WE.translation() = Eigen::Vector3d(0, 0, 0.12);
-  return X_WE;
-}
+using test_scenes::EpmAbove;
+using test_scenes::PressedCapsuleScene;
 
 // Pressed against the plate, the plate's push plus weight balance the magnetic force:
 // f + m g + f_contact = m a. The capsule is round and the magnet symmetric about its axis, so it

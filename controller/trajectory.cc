@@ -212,9 +212,9 @@ class PolylineTrajectory final : public Trajectory {
     return out;
   }
   double LateralDeviation(const Eigen::Vector3d& p) const override {
-    double s;
-    int j;
-    Eigen::Vector3d closest;
+    double s = 0;
+    int j = 0;
+    Eigen::Vector3d closest = points_.front();
     Closest(p, &s, &j, &closest);
     Eigen::Vector3d offset = p - closest;
     offset.z() = 0;
@@ -222,9 +222,9 @@ class PolylineTrajectory final : public Trajectory {
     return side < 0 ? -offset.norm() : offset.norm();
   }
   Eigen::Vector3d PathHeadingAt(const Eigen::Vector3d& p) const override {
-    double s, rate;
-    int j;
-    Eigen::Vector3d closest;
+    double s = 0, rate = 0;
+    int j = 0;
+    Eigen::Vector3d closest = points_.front();
     Closest(p, &s, &j, &closest);
     return HeadingAt(s, j, &rate);
   }

@@ -1,13 +1,19 @@
 #pragma once
 // A 6-axis IMU in the capsule: accelerometer and gyroscope in its own axes I.
 //   specific force  f_I = R_IW ((v_WI(t) - v_WI(t - T)) / T - g_W) + b_a + n_a
-//   angular rate    w_I = R_IW w_WC(t) + b_g(t) + n_g,    b_g(t + T) = b_g(t) + sigma_w sqrt(T) n
+//   angular rate    w_I = log(R_WI(t - T)^T R_WI(t)) / T + b_g(t) + n_g,
+//                   b_g(t + T) = b_g(t) + sigma_w sqrt(T) n
 // v_WI = v_WC + w_WC x (R_WC p_CI) is the velocity of the IMU's own point; its difference over the
-// sample period T is the mean acceleration over the period (what an IMU's decimation filter
-// delivers), so Bullet's per-step contact jitter is averaged as a real sensor averages it. At rest
-// it reads +g upward. b_a and b_g(0) are drawn once (N(0, bias^2) per axis), the gyro bias then
-// walks; n_a, n_g white per sample. The first sample, with no velocity history, takes zero
-// acceleration. Deterministic for a seed.
+// sample period T is the mean acceleration over the period, and the rotation over the period
+// divided by T the mean angular rate (what an IMU's decimation filter delivers). Both matter in
+// Bullet: a capsule that sticks and slips on the plate has pitch-rate spikes of ~20 rad/s lasting a
+// few 1 ms steps; an instantaneous rate sampled at 100 Hz catches some of them whole and an
+// orientation filter that integrates w T turns each into a ~0.2 rad error (measured: estimated
+// pitch off by 0.15-0.35 rad on the line while the capsule lay flat), whereas the mean rate
+// integrates to the true rotation exactly. At rest it reads +g upward. b_a and b_g(0) are drawn
+// once (N(0, bias^2) per axis), the gyro bias then walks; n_a, n_g white per sample. The first
+// sample, with no history, takes zero acceleration and the instantaneous rate. Deterministic for
+// a seed.
 #include <cstdint>
 
 #include <Eigen/Geometry>
@@ -42,6 +48,7 @@ class ImuSensor {
   bool has_last_ = false;
   double last_time_ = 0;
   Eigen::Vector3d last_v_WI_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d last_R_WI_ = Eigen::Matrix3d::Identity();
 };
 
 }  // namespace capsim::sim

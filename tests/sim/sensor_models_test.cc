@@ -133,10 +133,13 @@ TEST(ImuSensor, AtRestReadsGravityUpAndItsBiasesAndTheBiasWalks) {
     EXPECT_LT((r.accel_I - (R_WI.transpose() * -g + imu.accel_bias_I())).norm(), 1e-12);
     EXPECT_LT((r.gyro_I - imu.gyro_bias_I()).norm(), 1e-15);
   }
-  // a rotating capsule: the gyro reads the rate in its own axes
+  // a capsule turning at a constant rate w_W: the gyro reads that rate in its own axes (the
+  // rotation over the 10 ms period is exp(w T), so its log / T is w to rounding: 1e-12)
   const Eigen::Vector3d w_W(0.1, -0.3, 0.2);
-  const ImuReading r = imu.Sample(0.05, X_WC, Eigen::Vector3d::Zero(), w_W);
-  EXPECT_LT((r.gyro_I - (R_WI.transpose() * w_W + imu.gyro_bias_I())).norm(), 1e-15);
+  Eigen::Isometry3d X_turned = X_WC;
+  X_turned.linear() = Eigen::AngleAxisd(w_W.norm() * 0.01, w_W.normalized()) * X_WC.linear();
+  const ImuReading r = imu.Sample(0.03, X_turned, Eigen::Vector3d::Zero(), w_W);
+  EXPECT_LT((r.gyro_I - (R_WI.transpose() * w_W + imu.gyro_bias_I())).norm(), 1e-12);
 
   spec.gyro_bias = 0;
   spec.gyro_bias_walk = 1e-4;
@@ -162,6 +165,43 @@ TEST(ImuSensor, ReadsTheMeanAccelerationOverItsPeriod) {
   imu.Sample(0.0, X_WC, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
   const ImuReading r = imu.Sample(0.01, X_WC, a * 0.01, Eigen::Vector3d::Zero());
   EXPECT_LT((X_WC.linear() * r.accel_I - (a - g)).norm(), 1e-12);
+}
+
+// The gyro reads the mean rate over its period, not the rate at the sample instant: a capsule
+// that turns in short spikes (as a capsule sticking and slipping on the plate does: 20 rad/s for
+// 2 ms, then still) and is sampled at 100 Hz; integrating the samples (q <- q exp(w T), what the
+// orientation filter does) gives back the true orientation to rounding (1e-12 rad after 50
+// samples), while the instantaneous rate at a sample inside a spike would count it 5 times over.
+TEST(ImuSensor, GyroReadsTheMeanRateOverItsPeriod) {
+  ImuSpec spec;
+  spec.accel_noise = spec.gyro_noise = spec.accel_bias = spec.gyro_bias = spec.gyro_bias_walk = 0;
+  spec.rpy = Eigen::Vector3d(0.3, -0.2, 0.5);
+  ImuSensor imu(spec, Eigen::Vector3d(0, 0, -9.81), 2);
+  const Eigen::Matrix3d R_CI = PoseSpec{Eigen::Vector3d::Zero(), spec.rpy}.ToIsometry().linear();
+  Eigen::Isometry3d X_WC = CapsuleAt(Eigen::Vector3d(0.4, 0, 0.02));
+  Eigen::Matrix3d R_WI_integrated = X_WC.linear() * R_CI;
+  const double dt = 0.001, T = 0.01;
+  int samples = 0;
+  double spike_rate_at_sample = 0;
+  for (int step = 0; step <= 500; ++step) {
+    // 20 rad/s about a tilted axis during steps 7-8 of every 10 (a sample falls at step 10k)
+    const bool spiking = step % 10 == 7 || step % 10 == 8 || step % 10 == 0;
+    const Eigen::Vector3d w_W = spiking ? Eigen::Vector3d(3, 20, -4) : Eigen::Vector3d::Zero();
+    if (step % 10 == 0) {
+      const ImuReading r = imu.Sample(step * dt, X_WC, Eigen::Vector3d::Zero(), w_W);
+      if (step > 0) {
+        R_WI_integrated = R_WI_integrated * Eigen::AngleAxisd(r.gyro_I.norm() * T, r.gyro_I.normalized());
+        spike_rate_at_sample = std::max(spike_rate_at_sample, w_W.norm());
+        ++samples;
+      }
+    }
+    if (step == 500) break;  // the last sample closes the last period
+    X_WC.linear() = Eigen::AngleAxisd(w_W.norm() * dt, w_W.normalized()) * X_WC.linear();
+  }
+  ASSERT_EQ(samples, 50);
+  ASSERT_GT(spike_rate_at_sample, 20);  // the instants sampled were inside spikes
+  const Eigen::AngleAxisd off((X_WC.linear() * R_CI).transpose() * R_WI_integrated);
+  EXPECT_LT(std::abs(off.angle()), 1e-12);
 }
 
 // The scene's sensors (noise-free) through the scene's estimator: the sim models and the

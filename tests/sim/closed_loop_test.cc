@@ -167,27 +167,25 @@ TEST(ClosedLoopRun, ShortSineTracksWithinBoundsAndIsDeterministic) {
 
 // The same short sine closed on the simulated sensors and the estimator. Same bounds as the
 // truth-noise run (the estimate is better than 6 mm noise, so the tracking is no worse); the
-// estimate itself within 3 mm and 0.05 rad on average of the truth (table in
-// reports/s2-sensors.md: ~0.5 mm and ~0.3 deg at rest at 100 mm; the moving capsule adds the
-// contact jitter the IMU sees), few rejected ticks, deterministic, and the truth-noise run's state
-// untouched by the sensor streams.
+// estimate itself, deterministic, and the truth-noise run's state untouched by the sensor streams.
 TEST(ClosedLoopRun, ShortSineOnTheSensorPipelineTracksAndIsDeterministic) {
   const ShortRun a = RunShortSine({"localization.mode=sensors"}, "sa");
   const ShortRun b = RunShortSine({"localization.mode=sensors"}, "sb");
   ASSERT_TRUE(a.result.run.ok) << a.result.run.status;
   EXPECT_EQ(a.result.run.state_hash, b.result.run.state_hash);
   const nlohmann::json j = MetricsJson(a.result.samples);
-  // Rejected ticks: with the flat-ended shell the capsule turns onto the path in stick-slip yaw
-  // jumps; the orientation filter lags them and the field residual gate (0.02) rejects the
-  // estimate, the arm holding meanwhile: measured 56 of the 250 metric ticks (t = 2.2-2.8 s, status
-  // no-convergence), none at rest. Bound: under 40 %, and every metric tick either estimated or
-  // rejected.
-  EXPECT_LT(a.result.samples.estimate_rejected_ticks, 100);
+  // Measured (capsim run scenes/sine.yaml --set run.duration=4 --set trajectory.transient=0.5
+  // --set localization.mode=sensors): no rejected tick, estimate error 0.60 mm mean (max 1.76),
+  // heading 0.005 rad, while the capsule turns onto the path in stick-slip jumps. Before the IMU's
+  // gyro read the mean rate over its period, the instantaneous pitch-rate spikes of the jumps
+  // skewed the filter: 56 of 250 ticks rejected, ~3 mm and 0.05 rad. Bounds: a few rejected ticks,
+  // 2.5x and 4x the measured errors; every metric tick either estimated or rejected.
+  EXPECT_LT(a.result.samples.estimate_rejected_ticks, 10);
   EXPECT_EQ(a.result.samples.estimate_position_m.size() +
                 static_cast<std::size_t>(a.result.samples.estimate_rejected_ticks),
             250u);
-  EXPECT_LT(j["estimate_position_error_mean_mm"].get<double>(), 3.0);
-  EXPECT_LT(j["estimate_heading_error_mean_rad"].get<double>(), 0.05);
+  EXPECT_LT(j["estimate_position_error_mean_mm"].get<double>(), 1.5);
+  EXPECT_LT(j["estimate_heading_error_mean_rad"].get<double>(), 0.02);
   EXPECT_LT(j["lateral_deviation_mean_mm"].get<double>(), 16.0);
   EXPECT_LT(j["lateral_deviation_max_mm"].get<double>(), 27.0);
   // the capsule starts along +x and is turned onto the path in this window: measured 0.33 rad on

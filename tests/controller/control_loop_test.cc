@@ -3,7 +3,6 @@
 // change of the commanded joint step; the posture task leaves it unchanged; limits and statuses
 // trigger; validation names the field; and Step never allocates (malloc is interposed in this
 // file: Eigen allocates through malloc, not operator new).
-#include <malloc.h>
 
 #include <atomic>
 #include <cmath>
@@ -17,46 +16,7 @@
 #include "controller/control_loop.h"
 #include "controller_test_util.h"
 
-// ---- allocation counter: every heap allocation of the process goes through these while
-// counting is on (operator new, std::string and Eigen all end in malloc).
-extern "C" void* __libc_malloc(size_t);
-extern "C" void* __libc_calloc(size_t, size_t);
-extern "C" void* __libc_realloc(void*, size_t);
-extern "C" void* __libc_memalign(size_t, size_t);
-extern "C" void __libc_free(void*);
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-void Count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-}
-}  // namespace
-extern "C" void* malloc(size_t n) {
-  Count();
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(size_t n, size_t m) {
-  Count();
-  return __libc_calloc(n, m);
-}
-extern "C" void* realloc(void* p, size_t n) {
-  Count();
-  return __libc_realloc(p, n);
-}
-extern "C" void* memalign(size_t a, size_t n) {
-  Count();
-  return __libc_memalign(a, n);
-}
-extern "C" int posix_memalign(void** out, size_t a, size_t n) {
-  Count();
-  *out = __libc_memalign(a, n);
-  return *out ? 0 : 12;  // ENOMEM
-}
-extern "C" void* aligned_alloc(size_t a, size_t n) {
-  Count();
-  return __libc_memalign(a, n);
-}
-extern "C" void free(void* p) { __libc_free(p); }
+#include "tests/common/malloc_interposer.h"
 
 namespace capsim::controller {
 namespace {

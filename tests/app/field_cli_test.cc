@@ -2,29 +2,23 @@
 // binary's JSON must reproduce the library bit for bit (17 significant digits round-trip binary64),
 // and every kind of bad input must give exit code 2, one line on stderr naming the argument, and
 // nothing on stdout or on disk.
-#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "tests/app/cli_runner.h"
 #include "magnetics/cylinder_field.h"
 #include "magnetics/dipole_field.h"
 #include "magnetics/field_map.h"
 #include "magnetics/field_map_error.h"
 #include "magnetics/field_map_io.h"
 #include "magnetics/wrench.h"
-
-extern char** environ;
 
 namespace capsim {
 namespace {
@@ -33,55 +27,12 @@ namespace mag = capsim::magnetics;
 using ::testing::HasSubstr;
 using ::testing::MatchesRegex;
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-// ctest runs each test as its own process, possibly in parallel: the pid keeps their files apart.
-std::string TempPath(const std::string& name) {
-  return ::testing::TempDir() + "capsim_cli_" + std::to_string(getpid()) + "_" + name;
-}
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+using cli_test::ReadAll;
+using cli_test::RunCapsim;
+using cli_test::RunResult;
+using cli_test::TempPath;
 
 bool FileExists(const std::string& path) { return access(path.c_str(), F_OK) == 0; }
-
-// Runs build/capsim with `args` (no shell, so no quoting surprises), capturing stdout and stderr.
-RunResult RunCapsim(const std::vector<std::string>& args) {
-  const std::string exe = std::string(CAPSIM_BINARY_DIR) + "/capsim";
-  const std::string out_path = TempPath("stdout.txt");
-  const std::string err_path = TempPath("stderr.txt");
-  std::vector<std::string> argv_s = {exe};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                   0644);
-  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                   0644);
-  pid_t pid = 0;
-  RunResult r;
-  const int rc = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
-    r.err = "posix_spawn failed";
-    return r;
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = ReadAll(out_path);
-  r.err = ReadAll(err_path);
-  return r;
-}
 
 // Runs and parses stdout, asserting success.
 nlohmann::json RunJson(const std::vector<std::string>& args) {

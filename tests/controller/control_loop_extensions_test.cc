@@ -17,32 +17,6 @@ namespace {
 using magnetics::WrenchModel;
 using ::testing::HasSubstr;
 
-ControlParams Params(WrenchModel model) {
-  ControlParams p;
-  p.model = model;
-  p.k_p = 20;
-  p.k_o = 0.05;
-  p.w_x << 1, 1, 1, 100, 100, 100;
-  p.damping.lambda = 0.05;
-  p.max_joint_speed = Eigen::VectorXd::Constant(6, 0.5);
-  return p;
-}
-
-PoseMeasurement Pose(double t, const Eigen::Vector3d& p, const Eigen::Vector3d& h) {
-  PoseMeasurement m;
-  m.time = t;
-  m.p_c = p;
-  m.h_c = h;
-  return m;
-}
-
-TrajectorySample AtRest(const Eigen::Vector3d& p, const Eigen::Vector3d& h) {
-  TrajectorySample s;
-  s.p_des = p;
-  s.h_des = h;
-  return s;
-}
-
 class ControlLoopExtensions : public ::testing::TestWithParam<WrenchModel> {
  protected:
   test::NominalPose nominal_ = test::MakeNominalPose();
@@ -52,21 +26,21 @@ class ControlLoopExtensions : public ::testing::TestWithParam<WrenchModel> {
 // k_n (target - f_z) exactly, and the arm's step moves f_z toward the target (a target 0.5 N
 // above and below the present force: the predicted f_z rate has the sign of the difference).
 TEST_P(ControlLoopExtensions, NormalForceHoldRegulatesFzTowardTarget) {
-  const TrajectorySample here = AtRest(nominal_.p_c, nominal_.h_c);
+  const TrajectorySample here = test::DesiredAt(nominal_.p_c, nominal_.h_c);
   {
-    ControlLoop loop(Params(GetParam()), nominal_.chain, magnetics::MagnetPair());
-    const ControlOutput& out = loop.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q, here);
+    ControlLoop loop(test::LoopParams(GetParam()), nominal_.chain, magnetics::MagnetPair());
+    const ControlOutput& out = loop.Step(test::PoseAt(0, nominal_.p_c, nominal_.h_c), nominal_.q, here);
     ASSERT_EQ(out.status, ControlStatus::kOk) << out.message;
     EXPECT_EQ(out.w_dot_des(2), 0.0);
   }
   for (double delta : {0.5, -0.5}) {
-    ControlParams p = Params(GetParam());
+    ControlParams p = test::LoopParams(GetParam());
     p.k_n = 2;
-    ControlLoop probe(Params(GetParam()), nominal_.chain, magnetics::MagnetPair());
-    const double f_z = probe.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q, here).wrench.force.z();
+    ControlLoop probe(test::LoopParams(GetParam()), nominal_.chain, magnetics::MagnetPair());
+    const double f_z = probe.Step(test::PoseAt(0, nominal_.p_c, nominal_.h_c), nominal_.q, here).wrench.force.z();
     p.normal_force_target = f_z + delta;
     ControlLoop loop(p, nominal_.chain, magnetics::MagnetPair());
-    const ControlOutput& out = loop.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q, here);
+    const ControlOutput& out = loop.Step(test::PoseAt(0, nominal_.p_c, nominal_.h_c), nominal_.q, here);
     ASSERT_EQ(out.status, ControlStatus::kOk) << out.message;
     // same pose, same model: the formula to rounding (1e-12 of the 1 N/s command)
     EXPECT_NEAR(out.w_dot_des(2), 2 * delta, 1e-12);
@@ -78,18 +52,18 @@ TEST_P(ControlLoopExtensions, NormalForceHoldRegulatesFzTowardTarget) {
 // NaN target: the force at the first step is held, and a later drift of f_z (the capsule 2 mm
 // lower, so the attraction is weaker) is commanded back.
 TEST_P(ControlLoopExtensions, NormalForceHoldCapturesFirstForce) {
-  ControlParams p = Params(GetParam());
+  ControlParams p = test::LoopParams(GetParam());
   p.k_n = 1;
   ControlLoop loop(p, nominal_.chain, magnetics::MagnetPair());
-  const TrajectorySample here = AtRest(nominal_.p_c, nominal_.h_c);
-  const ControlOutput& first = loop.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q, here);
+  const TrajectorySample here = test::DesiredAt(nominal_.p_c, nominal_.h_c);
+  const ControlOutput& first = loop.Step(test::PoseAt(0, nominal_.p_c, nominal_.h_c), nominal_.q, here);
   ASSERT_EQ(first.status, ControlStatus::kOk) << first.message;
   const double f0 = first.wrench.force.z();
   EXPECT_EQ(first.normal_force_target, f0);
   EXPECT_NEAR(first.w_dot_des(2), 0.0, 1e-15);
   const Eigen::Vector3d lower = nominal_.p_c - Eigen::Vector3d(0, 0, 0.002);
-  const ControlOutput& later = loop.Step(Pose(0.01, lower, nominal_.h_c), nominal_.q,
-                                         AtRest(lower, nominal_.h_c));
+  const ControlOutput& later = loop.Step(test::PoseAt(0.01, lower, nominal_.h_c), nominal_.q,
+                                         test::DesiredAt(lower, nominal_.h_c));
   EXPECT_EQ(later.normal_force_target, f0);
   EXPECT_NEAR(later.w_dot_des(2), f0 - later.wrench.force.z(), 1e-12);
   EXPECT_GT(later.w_dot_des(2) * (f0 - later.wrench.force.z()), 0.0);
@@ -98,14 +72,14 @@ TEST_P(ControlLoopExtensions, NormalForceHoldCapturesFirstForce) {
 // Desired-path feed-forward: x_dot = w_dot_des - J_F [p_des_dot; 0; h_des_dot], independent of the
 // estimated rates; the estimate source is the paper's and ignores the path rates.
 TEST_P(ControlLoopExtensions, FeedForwardSourceSelectsWhichRatesAreFed) {
-  TrajectorySample moving = AtRest(nominal_.p_c, nominal_.h_c);
+  TrajectorySample moving = test::DesiredAt(nominal_.p_c, nominal_.h_c);
   moving.p_des_dot = Eigen::Vector3d(0.01, 0.004, 0);
   moving.h_des_dot = Eigen::Vector3d(0, 0.05, 0).cross(nominal_.h_c);
   for (FeedForwardSource source : {FeedForwardSource::kEstimate, FeedForwardSource::kDesired}) {
-    ControlParams p = Params(GetParam());
+    ControlParams p = test::LoopParams(GetParam());
     p.feed_forward_source = source;
     ControlLoop loop(p, nominal_.chain, magnetics::MagnetPair());
-    const ControlOutput& out = loop.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q, moving);
+    const ControlOutput& out = loop.Step(test::PoseAt(0, nominal_.p_c, nominal_.h_c), nominal_.q, moving);
     ASSERT_EQ(out.status, ControlStatus::kOk) << out.message;
     magnetics::MagnetPair magnets;
     magnetics::Wrench w;
@@ -134,11 +108,11 @@ TEST_P(ControlLoopExtensions, FeedForwardSourceSelectsWhichRatesAreFed) {
 // it at zero heading error; k_t > 0 commands -k_t tau_xy exactly, and the step reduces it.
 TEST_P(ControlLoopExtensions, TorqueHoldDrivesHorizontalTorqueToZero) {
   const Eigen::Vector3d p_c = nominal_.p_c + 0.01 * nominal_.h_c;
-  const TrajectorySample here = AtRest(p_c, nominal_.h_c);
-  ControlParams p = Params(GetParam());
+  const TrajectorySample here = test::DesiredAt(p_c, nominal_.h_c);
+  ControlParams p = test::LoopParams(GetParam());
   p.k_t = 3;
   ControlLoop loop(p, nominal_.chain, magnetics::MagnetPair());
-  const ControlOutput& out = loop.Step(Pose(0, p_c, nominal_.h_c), nominal_.q, here);
+  const ControlOutput& out = loop.Step(test::PoseAt(0, p_c, nominal_.h_c), nominal_.q, here);
   ASSERT_EQ(out.status, ControlStatus::kOk) << out.message;
   const Eigen::Vector2d tau_xy = out.wrench.torque.head<2>();
   ASSERT_GT(tau_xy.norm(), 1e-3);  // N m: a real pitch torque to hold (about 0.025 N m)
@@ -156,22 +130,22 @@ TEST_P(ControlLoopExtensions, TorqueHoldDrivesHorizontalTorqueToZero) {
 // order: the joint step is ~1e-2 rad, so the remainder is ~1e-2 of the step; bound 2 %), and does
 // nothing with a floor below the step.
 TEST_P(ControlLoopExtensions, EpmHeightFloorStopsTheDescent) {
-  const TrajectorySample here = AtRest(nominal_.p_c, nominal_.h_c);
+  const TrajectorySample here = test::DesiredAt(nominal_.p_c, nominal_.h_c);
   const double z0 = CalcEpmPose(nominal_.chain, nominal_.q).translation().z();
-  ControlParams p = Params(GetParam());
+  ControlParams p = test::LoopParams(GetParam());
   p.k_n = 50;
   ControlLoop probe(p, nominal_.chain, magnetics::MagnetPair());
-  const ControlOutput& free_step = probe.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q, here);
+  const ControlOutput& free_step = probe.Step(test::PoseAt(0, nominal_.p_c, nominal_.h_c), nominal_.q, here);
   p.normal_force_target = free_step.wrench.force.z() + 5;
   ControlLoop unconstrained(p, nominal_.chain, magnetics::MagnetPair());
   const double z_free = CalcEpmPose(nominal_.chain,
-                                    unconstrained.Step(Pose(0, nominal_.p_c, nominal_.h_c),
+                                    unconstrained.Step(test::PoseAt(0, nominal_.p_c, nominal_.h_c),
                                                        nominal_.q, here).q_cmd).translation().z();
   ASSERT_LT(z_free, z0 - 1e-6);  // it does come down
   for (double floor : {0.5 * (z0 + z_free), z_free - 1e-3}) {
     p.min_epm_height = floor;
     ControlLoop loop(p, nominal_.chain, magnetics::MagnetPair());
-    const ControlOutput& out = loop.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q, here);
+    const ControlOutput& out = loop.Step(test::PoseAt(0, nominal_.p_c, nominal_.h_c), nominal_.q, here);
     const double z1 = CalcEpmPose(nominal_.chain, out.q_cmd).translation().z();
     if (floor > z_free) {
       EXPECT_TRUE(out.height_limited);
@@ -181,7 +155,7 @@ TEST_P(ControlLoopExtensions, EpmHeightFloorStopsTheDescent) {
       EXPECT_EQ(z1, z_free);
     }
   }
-  ControlParams bad = Params(GetParam());
+  ControlParams bad = test::LoopParams(GetParam());
   bad.min_epm_height = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THAT(ValidateControlParams(bad, nominal_.chain, magnetics::MagnetPair()),
               HasSubstr("control.min_epm_height"));
@@ -192,7 +166,7 @@ INSTANTIATE_TEST_SUITE_P(BothModels, ControlLoopExtensions,
 
 TEST(ControlLoopExtensionsValidation, RejectsBadNormalForceParameters) {
   const KinematicChain chain = test::MakeTestArm();
-  ControlParams p = Params(WrenchModel::kDipole);
+  ControlParams p = test::LoopParams(WrenchModel::kDipole);
   p.k_n = -1;
   EXPECT_THAT(ValidateControlParams(p, chain, magnetics::MagnetPair()), HasSubstr("control.k_n"));
   p.k_n = 1;

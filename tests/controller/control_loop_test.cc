@@ -34,36 +34,6 @@ class AllocationCounter {
   long count() const { return g_allocations.load(); }
 };
 
-// Gains of the order the paper's set-up needs: a 5 mm error asks for 0.1 N/s, a 0.1 rad heading
-// error for 5e-3 N m/s; torque rows weighted 100x (the paper favours heading).
-ControlParams TestParams(WrenchModel model = WrenchModel::kDipole) {
-  ControlParams p;
-  p.model = model;
-  p.k_p = 20;
-  p.k_o = 0.05;
-  p.w_x << 1, 1, 1, 100, 100, 100;
-  p.damping.lambda = 0.05;
-  p.max_joint_speed = Eigen::VectorXd::Constant(6, 0.5);
-  p.filter.position_time_constant = 0.05;
-  p.filter.heading_time_constant = 0.05;
-  return p;
-}
-
-TrajectorySample Desired(const Eigen::Vector3d& p, const Eigen::Vector3d& h) {
-  TrajectorySample s;
-  s.p_des = p;
-  s.h_des = h;
-  return s;
-}
-
-PoseMeasurement Pose(double t, const Eigen::Vector3d& p, const Eigen::Vector3d& h) {
-  PoseMeasurement m;
-  m.time = t;
-  m.p_c = p;
-  m.h_c = h;
-  return m;
-}
-
 class ControlLoopTest : public ::testing::TestWithParam<WrenchModel> {
  protected:
   test::NominalPose nominal_ = test::MakeNominalPose();
@@ -72,23 +42,23 @@ class ControlLoopTest : public ::testing::TestWithParam<WrenchModel> {
 TEST_P(ControlLoopTest, PredictedWrenchRateHasCommandedSign) {
   const Eigen::Vector3d offsets[4] = {{0.005, 0, 0}, {-0.005, 0, 0}, {0, 0.005, 0}, {0, -0.005, 0}};
   for (const Eigen::Vector3d& offset : offsets) {
-    ControlLoop loop(TestParams(GetParam()), nominal_.chain, magnetics::MagnetPair());
+    ControlLoop loop(test::LoopParams(GetParam()), nominal_.chain, magnetics::MagnetPair());
     ASSERT_TRUE(loop.ok()) << loop.error();
-    const ControlOutput& out = loop.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q,
-                                         Desired(nominal_.p_c + offset, nominal_.h_c));
+    const ControlOutput& out = loop.Step(test::PoseAt(0, nominal_.p_c, nominal_.h_c), nominal_.q,
+                                         test::DesiredAt(nominal_.p_c + offset, nominal_.h_c));
     ASSERT_EQ(out.status, ControlStatus::kOk) << out.message;
     EXPECT_GT((out.q_cmd - nominal_.q).norm(), 0.0);  // the EPM moves
     // the force rate points along the position error it was asked to reduce
     const Eigen::Vector3d f_dot = out.w_dot_pred.head<3>();
     EXPECT_GT(f_dot.dot(offset.normalized()), 0.5 * f_dot.norm()) << offset.transpose();
     // and the damped inverse never opposes the task in the W_x metric
-    EXPECT_GT(out.w_dot_pred.dot(TestParams().w_x.cwiseProduct(out.w_dot_des)), 0.0);
+    EXPECT_GT(out.w_dot_pred.dot(test::LoopParams().w_x.cwiseProduct(out.w_dot_des)), 0.0);
   }
   for (double yaw : {0.1, -0.1}) {
-    ControlLoop loop(TestParams(GetParam()), nominal_.chain, magnetics::MagnetPair());
+    ControlLoop loop(test::LoopParams(GetParam()), nominal_.chain, magnetics::MagnetPair());
     const Eigen::Vector3d h_des = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * nominal_.h_c;
     const ControlOutput& out =
-        loop.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q, Desired(nominal_.p_c, h_des));
+        loop.Step(test::PoseAt(0, nominal_.p_c, nominal_.h_c), nominal_.q, test::DesiredAt(nominal_.p_c, h_des));
     ASSERT_EQ(out.status, ControlStatus::kOk) << out.message;
     // the torque rate turns the capsule toward h_des (about +z for a positive yaw)
     EXPECT_GT(out.w_dot_pred(5) * yaw, 0.0);
@@ -100,10 +70,10 @@ TEST_P(ControlLoopTest, PredictedWrenchRateHasCommandedSign) {
 // The linear prediction J_FA q_dot equals the wrench change of actually moving the arm to q_cmd
 // (first order: |dq| ~ 1e-3 rad gives a ~1e-2 relative remainder; 5e-2 bound).
 TEST_P(ControlLoopTest, PredictionMatchesWrenchChangeOfCommandedStep) {
-  ControlLoop loop(TestParams(GetParam()), nominal_.chain, magnetics::MagnetPair());
+  ControlLoop loop(test::LoopParams(GetParam()), nominal_.chain, magnetics::MagnetPair());
   const Eigen::Vector3d h_des = Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitZ()) * nominal_.h_c;
-  const ControlOutput& out = loop.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q,
-                                       Desired(nominal_.p_c + Eigen::Vector3d(0.003, 0.002, 0), h_des));
+  const ControlOutput& out = loop.Step(test::PoseAt(0, nominal_.p_c, nominal_.h_c), nominal_.q,
+                                       test::DesiredAt(nominal_.p_c + Eigen::Vector3d(0.003, 0.002, 0), h_des));
   ASSERT_EQ(out.status, ControlStatus::kOk) << out.message;
   const Vector6d dw = test::WrenchAtJoints(GetParam(), nominal_.chain, out.q_cmd, nominal_.p_c,
                                            nominal_.h_c) -
@@ -115,7 +85,7 @@ TEST_P(ControlLoopTest, PredictionMatchesWrenchChangeOfCommandedStep) {
 // The posture task changes q_dot but not the wrench rate (speed limits inactive so that nothing
 // rescales): the 1e-9 bound, at the loop level.
 TEST_P(ControlLoopTest, PostureTaskDoesNotChangePredictedWrenchRate) {
-  ControlParams plain = TestParams(GetParam());
+  ControlParams plain = test::LoopParams(GetParam());
   plain.max_joint_speed.resize(0);  // the chain's maxima: far above these rates
   ControlParams with_posture = plain;
   with_posture.posture.k_null = 0.5;
@@ -124,10 +94,10 @@ TEST_P(ControlLoopTest, PostureTaskDoesNotChangePredictedWrenchRate) {
   ControlLoop a(plain, nominal_.chain, magnetics::MagnetPair());
   ControlLoop b(with_posture, nominal_.chain, magnetics::MagnetPair());
   ASSERT_TRUE(b.ok()) << b.error();
-  const TrajectorySample desired = Desired(nominal_.p_c + Eigen::Vector3d(0.004, -0.001, 0),
+  const TrajectorySample desired = test::DesiredAt(nominal_.p_c + Eigen::Vector3d(0.004, -0.001, 0),
                                            nominal_.h_c);
-  const ControlOutput& oa = a.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q, desired);
-  const ControlOutput& ob = b.Step(Pose(0, nominal_.p_c, nominal_.h_c), nominal_.q, desired);
+  const ControlOutput& oa = a.Step(test::PoseAt(0, nominal_.p_c, nominal_.h_c), nominal_.q, desired);
+  const ControlOutput& ob = b.Step(test::PoseAt(0, nominal_.p_c, nominal_.h_c), nominal_.q, desired);
   ASSERT_FALSE(oa.speed_limited || ob.speed_limited);
   EXPECT_GT((oa.q_dot - ob.q_dot).norm(), 1e-3);  // rad/s: the posture task is active
   EXPECT_LT((oa.w_dot_pred - ob.w_dot_pred).norm(), 1e-9 * oa.w_dot_pred.norm());
@@ -141,15 +111,15 @@ INSTANTIATE_TEST_SUITE_P(Models, ControlLoopTest,
 
 TEST(ControlLoop, SpeedLimitScalesUniformlyKeepingDirection) {
   const test::NominalPose nominal = test::MakeNominalPose();
-  ControlParams slow = TestParams();
+  ControlParams slow = test::LoopParams();
   slow.max_joint_speed = Eigen::VectorXd::Constant(6, 1e-3);
-  ControlParams fast = TestParams();
+  ControlParams fast = test::LoopParams();
   fast.max_joint_speed.resize(0);
   ControlLoop a(slow, nominal.chain, magnetics::MagnetPair());
   ControlLoop b(fast, nominal.chain, magnetics::MagnetPair());
-  const TrajectorySample desired = Desired(nominal.p_c + Eigen::Vector3d(0.01, 0.01, 0), nominal.h_c);
-  const ControlOutput& oa = a.Step(Pose(0, nominal.p_c, nominal.h_c), nominal.q, desired);
-  const ControlOutput& ob = b.Step(Pose(0, nominal.p_c, nominal.h_c), nominal.q, desired);
+  const TrajectorySample desired = test::DesiredAt(nominal.p_c + Eigen::Vector3d(0.01, 0.01, 0), nominal.h_c);
+  const ControlOutput& oa = a.Step(test::PoseAt(0, nominal.p_c, nominal.h_c), nominal.q, desired);
+  const ControlOutput& ob = b.Step(test::PoseAt(0, nominal.p_c, nominal.h_c), nominal.q, desired);
   ASSERT_TRUE(oa.speed_limited);
   ASSERT_FALSE(ob.speed_limited);
   EXPECT_LE(oa.q_dot.cwiseAbs().maxCoeff(), 1e-3 * (1 + 1e-12));
@@ -160,21 +130,21 @@ TEST(ControlLoop, SpeedLimitScalesUniformlyKeepingDirection) {
 TEST(ControlLoop, JointTargetsIntegrateRateAndStayInsideLimits) {
   const test::NominalPose nominal = test::MakeNominalPose();
   KinematicChain tight = nominal.chain;
-  const double margin = TestParams().joint_limit_margin;
+  const double margin = test::LoopParams().joint_limit_margin;
   for (int i = 0; i < 6; ++i) {
     tight.joints[i].lower = nominal.q(i) - margin - 2e-5;
     tight.joints[i].upper = nominal.q(i) + margin + 2e-5;
   }
-  ControlLoop loop(TestParams(), tight, magnetics::MagnetPair());
+  ControlLoop loop(test::LoopParams(), tight, magnetics::MagnetPair());
   ASSERT_TRUE(loop.ok()) << loop.error();
   bool saw_limit = false;
   Eigen::VectorXd q = nominal.q;
   for (int k = 0; k < 20; ++k) {
-    const Eigen::VectorXd previous = loop.Step(Pose(k * 0.01, nominal.p_c, nominal.h_c), q,
-                                               Desired(nominal.p_c + Eigen::Vector3d(0.02, 0, 0),
+    const Eigen::VectorXd previous = loop.Step(test::PoseAt(k * 0.01, nominal.p_c, nominal.h_c), q,
+                                               test::DesiredAt(nominal.p_c + Eigen::Vector3d(0.02, 0, 0),
                                                        nominal.h_c)).q_cmd;
-    const ControlOutput& out = loop.Step(Pose(k * 0.01 + 0.005, nominal.p_c, nominal.h_c), q,
-                                         Desired(nominal.p_c + Eigen::Vector3d(0.02, 0, 0),
+    const ControlOutput& out = loop.Step(test::PoseAt(k * 0.01 + 0.005, nominal.p_c, nominal.h_c), q,
+                                         test::DesiredAt(nominal.p_c + Eigen::Vector3d(0.02, 0, 0),
                                                  nominal.h_c));
     EXPECT_LT((out.q_cmd - previous - loop.dt() * out.q_dot).norm(), 1e-15);
     for (int i = 0; i < 6; ++i) {
@@ -192,17 +162,17 @@ TEST(ControlLoop, JointTargetsIntegrateRateAndStayInsideLimits) {
 
 TEST(ControlLoop, HoldsOnWeakCoupling) {
   const test::NominalPose nominal = test::MakeNominalPose();
-  ControlParams params = TestParams();
+  ControlParams params = test::LoopParams();
   params.min_coupling_force = 0.05;  // N; the nominal pose gives ~1 N, 0.5 m away ~1e-3 N
   ControlLoop loop(params, nominal.chain, magnetics::MagnetPair());
-  const ControlOutput& near = loop.Step(Pose(0, nominal.p_c, nominal.h_c), nominal.q,
-                                        Desired(nominal.p_c, nominal.h_c));
+  const ControlOutput& near = loop.Step(test::PoseAt(0, nominal.p_c, nominal.h_c), nominal.q,
+                                        test::DesiredAt(nominal.p_c, nominal.h_c));
   ASSERT_EQ(near.status, ControlStatus::kOk) << near.message;
   const Eigen::VectorXd q_cmd = near.q_cmd;
   ControlLoop far_loop(params, nominal.chain, magnetics::MagnetPair());
   const Eigen::Vector3d far = nominal.p_c + Eigen::Vector3d(0.5, 0, 0);
-  const ControlOutput& out = far_loop.Step(Pose(0, far, nominal.h_c), nominal.q,
-                                           Desired(nominal.p_c, nominal.h_c));
+  const ControlOutput& out = far_loop.Step(test::PoseAt(0, far, nominal.h_c), nominal.q,
+                                           test::DesiredAt(nominal.p_c, nominal.h_c));
   EXPECT_EQ(out.status, ControlStatus::kWeakCoupling);
   EXPECT_THAT(out.message, HasSubstr("coupling lost"));
   EXPECT_EQ(out.q_dot.norm(), 0.0);
@@ -210,17 +180,17 @@ TEST(ControlLoop, HoldsOnWeakCoupling) {
   params.min_coupling_force = 0;
   params.max_coupling_distance = 0.3;  // m
   ControlLoop distance_loop(params, nominal.chain, magnetics::MagnetPair());
-  EXPECT_EQ(distance_loop.Step(Pose(0, far, nominal.h_c), nominal.q,
-                               Desired(nominal.p_c, nominal.h_c)).status,
+  EXPECT_EQ(distance_loop.Step(test::PoseAt(0, far, nominal.h_c), nominal.q,
+                               test::DesiredAt(nominal.p_c, nominal.h_c)).status,
             ControlStatus::kWeakCoupling);
   EXPECT_EQ(q_cmd.size(), 6);
 }
 
 TEST(ControlLoop, HoldsOnInvalidInput) {
   const test::NominalPose nominal = test::MakeNominalPose();
-  ControlLoop loop(TestParams(), nominal.chain, magnetics::MagnetPair());
-  const TrajectorySample desired = Desired(nominal.p_c + Eigen::Vector3d(0.01, 0, 0), nominal.h_c);
-  const Eigen::VectorXd q1 = loop.Step(Pose(0, nominal.p_c, nominal.h_c), nominal.q, desired).q_cmd;
+  ControlLoop loop(test::LoopParams(), nominal.chain, magnetics::MagnetPair());
+  const TrajectorySample desired = test::DesiredAt(nominal.p_c + Eigen::Vector3d(0.01, 0, 0), nominal.h_c);
+  const Eigen::VectorXd q1 = loop.Step(test::PoseAt(0, nominal.p_c, nominal.h_c), nominal.q, desired).q_cmd;
   const Eigen::Vector3d nan(NAN, 0, 0);
   Eigen::VectorXd q_nan = nominal.q;
   q_nan(2) = NAN;
@@ -230,12 +200,12 @@ TEST(ControlLoop, HoldsOnInvalidInput) {
     TrajectorySample desired;
   };
   const Case cases[] = {
-      {Pose(0.01, nan, nominal.h_c), nominal.q, desired},
-      {Pose(0.01, nominal.p_c, Eigen::Vector3d::Zero()), nominal.q, desired},
-      {Pose(0.0, nominal.p_c, nominal.h_c), nominal.q, desired},  // time did not increase
-      {Pose(0.01, nominal.p_c, nominal.h_c), q_nan, desired},
-      {Pose(0.01, nominal.p_c, nominal.h_c), nominal.q.head(5), desired},
-      {Pose(0.01, nominal.p_c, nominal.h_c), nominal.q, Desired(nan, nominal.h_c)},
+      {test::PoseAt(0.01, nan, nominal.h_c), nominal.q, desired},
+      {test::PoseAt(0.01, nominal.p_c, Eigen::Vector3d::Zero()), nominal.q, desired},
+      {test::PoseAt(0.0, nominal.p_c, nominal.h_c), nominal.q, desired},  // time did not increase
+      {test::PoseAt(0.01, nominal.p_c, nominal.h_c), q_nan, desired},
+      {test::PoseAt(0.01, nominal.p_c, nominal.h_c), nominal.q.head(5), desired},
+      {test::PoseAt(0.01, nominal.p_c, nominal.h_c), nominal.q, test::DesiredAt(nan, nominal.h_c)},
   };
   for (const Case& c : cases) {
     const ControlOutput& out = loop.Step(c.pose, c.q, c.desired);
@@ -244,7 +214,7 @@ TEST(ControlLoop, HoldsOnInvalidInput) {
     EXPECT_EQ(out.q_dot.norm(), 0.0);
   }
   // and recovers on the next valid input
-  EXPECT_EQ(loop.Step(Pose(0.01, nominal.p_c, nominal.h_c), nominal.q, desired).status,
+  EXPECT_EQ(loop.Step(test::PoseAt(0.01, nominal.p_c, nominal.h_c), nominal.q, desired).status,
             ControlStatus::kOk);
 }
 
@@ -256,16 +226,16 @@ TEST(ControlLoop, ForceLimitKeepsEpmFromRaisingForce) {
   for (const Eigen::Vector3d& offset :
        {Eigen::Vector3d(0.01, 0, 0), Eigen::Vector3d(-0.01, 0, 0), Eigen::Vector3d(0, 0.01, 0),
         Eigen::Vector3d(0, -0.01, 0)}) {
-    const TrajectorySample desired = Desired(nominal.p_c + offset, nominal.h_c);
-    ControlLoop free_loop(TestParams(), nominal.chain, magnetics::MagnetPair());
-    const ControlOutput& unlimited = free_loop.Step(Pose(0, nominal.p_c, nominal.h_c), nominal.q,
+    const TrajectorySample desired = test::DesiredAt(nominal.p_c + offset, nominal.h_c);
+    ControlLoop free_loop(test::LoopParams(), nominal.chain, magnetics::MagnetPair());
+    const ControlOutput& unlimited = free_loop.Step(test::PoseAt(0, nominal.p_c, nominal.h_c), nominal.q,
                                                     desired);
     const Eigen::Vector3d f_hat = unlimited.wrench.force.normalized();
     if (f_hat.dot(unlimited.w_dot_pred.head<3>()) > 0) ++cases_raising;
-    ControlParams params = TestParams();
+    ControlParams params = test::LoopParams();
     params.max_force = 0.99 * f_now;
     ControlLoop loop(params, nominal.chain, magnetics::MagnetPair());
-    const ControlOutput& out = loop.Step(Pose(0, nominal.p_c, nominal.h_c), nominal.q, desired);
+    const ControlOutput& out = loop.Step(test::PoseAt(0, nominal.p_c, nominal.h_c), nominal.q, desired);
     EXPECT_EQ(out.status, ControlStatus::kForceLimit);
     EXPECT_TRUE(out.force_limited);
     // d|f|/dt = f_hat . f_dot <= 0 to roundoff of |f_dot| ~ 0.1 N/s
@@ -276,18 +246,18 @@ TEST(ControlLoop, ForceLimitKeepsEpmFromRaisingForce) {
 
 TEST(ControlLoop, ReportsSingularBelowThreshold) {
   const test::NominalPose nominal = test::MakeNominalPose();
-  ControlParams params = TestParams();
+  ControlParams params = test::LoopParams();
   params.singular_ratio = 0.999;  // every real J_FA is below this
   ControlLoop loop(params, nominal.chain, magnetics::MagnetPair());
-  const ControlOutput& out = loop.Step(Pose(0, nominal.p_c, nominal.h_c), nominal.q,
-                                       Desired(nominal.p_c + Eigen::Vector3d(0.003, 0, 0),
+  const ControlOutput& out = loop.Step(test::PoseAt(0, nominal.p_c, nominal.h_c), nominal.q,
+                                       test::DesiredAt(nominal.p_c + Eigen::Vector3d(0.003, 0, 0),
                                                nominal.h_c));
   EXPECT_EQ(out.status, ControlStatus::kSingular);
   EXPECT_LT(out.sigma_task_min, 0.999 * out.sigma_max);
   EXPECT_GT(out.q_dot.norm(), 0.0);  // a damped step is still taken
-  ControlLoop normal(TestParams(), nominal.chain, magnetics::MagnetPair());
-  EXPECT_EQ(normal.Step(Pose(0, nominal.p_c, nominal.h_c), nominal.q,
-                        Desired(nominal.p_c + Eigen::Vector3d(0.003, 0, 0), nominal.h_c)).status,
+  ControlLoop normal(test::LoopParams(), nominal.chain, magnetics::MagnetPair());
+  EXPECT_EQ(normal.Step(test::PoseAt(0, nominal.p_c, nominal.h_c), nominal.q,
+                        test::DesiredAt(nominal.p_c + Eigen::Vector3d(0.003, 0, 0), nominal.h_c)).status,
             ControlStatus::kOk);
 }
 
@@ -316,20 +286,20 @@ TEST(ControlLoop, RejectsBadParametersNamingTheField) {
       {[](ControlParams* p) { p->max_force = 0; }, "control.max_force"},
   };
   for (const Case& c : cases) {
-    ControlParams params = TestParams();
+    ControlParams params = test::LoopParams();
     c.edit(&params);
     ControlLoop loop(params, chain, magnets);
     EXPECT_FALSE(loop.ok());
     EXPECT_THAT(loop.error(), HasSubstr(c.expected));
-    EXPECT_EQ(loop.Step(Pose(0, Eigen::Vector3d(0.45, 0, 0.05), Eigen::Vector3d::UnitX()),
-                        Eigen::VectorXd::Zero(6), Desired(Eigen::Vector3d(0.45, 0, 0.05),
+    EXPECT_EQ(loop.Step(test::PoseAt(0, Eigen::Vector3d(0.45, 0, 0.05), Eigen::Vector3d::UnitX()),
+                        Eigen::VectorXd::Zero(6), test::DesiredAt(Eigen::Vector3d(0.45, 0, 0.05),
                                                           Eigen::Vector3d::UnitX())).status,
               ControlStatus::kInvalidConfig);
   }
-  EXPECT_EQ(ValidateControlParams(TestParams(), chain, magnets), "");
+  EXPECT_EQ(ValidateControlParams(test::LoopParams(), chain, magnets), "");
   magnetics::MagnetPair bad = magnets;
   bad.epm.radius = 0;
-  EXPECT_THAT(ValidateControlParams(TestParams(), chain, bad), HasSubstr("magnets.epm"));
+  EXPECT_THAT(ValidateControlParams(test::LoopParams(), chain, bad), HasSubstr("magnets.epm"));
 }
 
 // Steps along the paper's sine with a moving, noisy-free pose, through every status path, both
@@ -346,7 +316,7 @@ TEST(ControlLoop, StepNeverAllocates) {
   const std::unique_ptr<Trajectory> traj = MakeSineTrajectory(sine, &error);
   ASSERT_TRUE(traj) << error;
   for (WrenchModel model : {WrenchModel::kDipole, WrenchModel::kExactPoint}) {
-    ControlParams params = TestParams(model);
+    ControlParams params = test::LoopParams(model);
     params.posture.k_null = 0.2;
     params.posture.w_J = Eigen::VectorXd::Ones(6);
     params.posture.q_des = nominal.q;
@@ -369,7 +339,7 @@ TEST(ControlLoop, StepNeverAllocates) {
         // a stretch far away (the filter follows it within a few steps), then one bad sample
         const bool away = k % 100 >= 17 && k % 100 < 37;
         const Eigen::Vector3d p_c = away ? far : (k % 50 == 41 ? nan : desired.p_des);
-        const ControlOutput& out = loop.Step(Pose(t, p_c, desired.h_des), q, desired);
+        const ControlOutput& out = loop.Step(test::PoseAt(t, p_c, desired.h_des), q, desired);
         statuses_seen |= 1 << static_cast<int>(out.status);
         q = out.q_cmd;
       }

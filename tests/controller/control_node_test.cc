@@ -18,19 +18,6 @@ namespace {
 
 constexpr double kDt = 0.01;
 
-ControlParams NodeParams() {
-  ControlParams p;
-  p.model = magnetics::WrenchModel::kDipole;
-  p.k_p = 20;
-  p.k_o = 0.05;
-  p.w_x << 1, 1, 1, 100, 100, 100;
-  p.damping.lambda = 0.05;
-  p.max_joint_speed = Eigen::VectorXd::Constant(6, 0.5);
-  p.filter.position_time_constant = 0.05;
-  p.filter.heading_time_constant = 0.05;
-  return p;
-}
-
 struct Fixture {
   test::NominalPose nominal = test::MakeNominalPose(0.1);
   CapsuleEstimatorParams est = test::MakeEstimatorParams(LocalizationMethod::kDipoleInversion);
@@ -53,10 +40,10 @@ struct Fixture {
     EXPECT_TRUE(trajectory) << why;
     magnetics::MagnetPair magnets;
     if (!with_estimator) {
-      return std::make_unique<ControlNode>(NodeParams(), nominal.chain, magnets,
+      return std::make_unique<ControlNode>(test::LoopParams(), nominal.chain, magnets,
                                            std::move(trajectory));
     }
-    return std::make_unique<ControlNode>(NodeParams(), nominal.chain, magnets,
+    return std::make_unique<ControlNode>(test::LoopParams(), nominal.chain, magnets,
                                          std::move(trajectory), est);
   }
   CapsuleMessage Sensors(double t) const {

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "controller/actuator_jacobian.h"
+#include "controller/control_loop.h"
 #include "controller/dh_table.h"
 #include "controller/inverse_kinematics.h"
 #include "controller/kinematic_chain.h"
@@ -61,6 +62,37 @@ inline Vector6d WrenchAtJoints(magnetics::WrenchModel model, const KinematicChai
   const Eigen::Isometry3d X_WE = CalcEpmPose(chain, q);
   return Stack(magnetics::CalcWrench(model, magnetics::MagnetPair(), p_c - X_WE.translation(),
                                      X_WE.linear().col(2), mc));
+}
+
+// Gains of the order the paper's set-up needs: a 5 mm error asks for 0.1 N/s, a 0.1 rad heading
+// error for 5e-3 N m/s; torque rows weighted 100x (the paper favours heading).
+inline ControlParams LoopParams(magnetics::WrenchModel model = magnetics::WrenchModel::kDipole) {
+  ControlParams p;
+  p.model = model;
+  p.k_p = 20;
+  p.k_o = 0.05;
+  p.w_x << 1, 1, 1, 100, 100, 100;
+  p.damping.lambda = 0.05;
+  p.max_joint_speed = Eigen::VectorXd::Constant(6, 0.5);
+  p.filter.position_time_constant = 0.05;
+  p.filter.heading_time_constant = 0.05;
+  return p;
+}
+
+// The desired pose p, h held still (no rates).
+inline TrajectorySample DesiredAt(const Eigen::Vector3d& p, const Eigen::Vector3d& h) {
+  TrajectorySample s;
+  s.p_des = p;
+  s.h_des = h;
+  return s;
+}
+
+inline PoseMeasurement PoseAt(double t, const Eigen::Vector3d& p, const Eigen::Vector3d& h) {
+  PoseMeasurement m;
+  m.time = t;
+  m.p_c = p;
+  m.h_c = h;
+  return m;
 }
 
 }  // namespace capsim::controller::test

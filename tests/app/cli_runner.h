@@ -1,19 +1,15 @@
 #pragma once
 // Shared by the end-to-end CLI tests: run build/capsim without a shell and capture its output.
 // Temporary files carry the test process id, so tests that ctest runs in parallel never collide.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-extern char** environ;
+#include "tests/common/spawned_process.h"
 
 namespace capsim::cli_test {
 
@@ -27,10 +23,7 @@ inline std::string TempPath(const std::string& name) {
   return ::testing::TempDir() + "capsim_app_" + std::to_string(getpid()) + "_" + name;
 }
 
-inline std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+using test_process::ReadAll;
 
 inline std::string WriteFile(const std::string& name, const std::string& text) {
   const std::string path = TempPath(name);
@@ -44,31 +37,13 @@ inline std::string SourcePath(const std::string& relative) {
 
 // Runs build/capsim with `args` (no shell), capturing stdout and stderr.
 inline RunResult RunCapsim(const std::vector<std::string>& args) {
-  const std::string exe = std::string(CAPSIM_BINARY_DIR) + "/capsim";
-  const std::string out_path = TempPath("stdout.txt");
-  const std::string err_path = TempPath("stderr.txt");
-  std::vector<std::string> argv_s = {exe};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = 0;
+  test_process::Process p;
+  p.Start("capsim", args, TempPath("stdout.txt"), TempPath("stderr.txt"));
+  p.Wait();
   RunResult r;
-  const int rc = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
-    r.err = "posix_spawn failed";
-    return r;
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = ReadAll(out_path);
-  r.err = ReadAll(err_path);
+  r.exit_code = p.exit_code;
+  r.out = p.out;
+  r.err = p.spawn_failed ? std::string("posix_spawn failed") : p.err;
   return r;
 }
 

@@ -51,8 +51,13 @@ struct CapsuleSpec {
   // pressed against a plate gains roll energy without input in Bullet's cylinder-box contact, from
   // a standing start to ~150 rad/s in 3 s; 1e-5 m (c_rr = 0.001, steel on steel) already holds it
   // still. Hence the default.
+  // physics.contact bullet only (Bullet's torsional rows); the soft contacts roll freely, and a
+  // scene that gives either key with soft contacts is rejected (rolling_resistance_given).
   double rolling_friction = 1e-5;
   double spinning_friction = 0;
+  bool rolling_resistance_given = false;
+  double contact_stiffness = 1e5;   // physics.contact soft: per shell contact point, N/m
+  double contact_damping = 10;      // physics.contact soft: per shell contact point, N s/m
   PoseSpec initial;                 // X_WC at t = 0 (Cz = heading); key absent: resting on the default floor, (0, 0, radius), heading +x
   std::string mesh;                 // visual mesh (absolute path after loading); empty: a primitive
   Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();  // mesh units to m, per axis (as URDF scale)
@@ -67,6 +72,8 @@ struct TetherSpec {
   double torsional_stiffness = 1e-4;  // GJ, N m^2
   double damping = 1e-4;            // bending/torsion damping per unit length, N m^2 s (c = damping / link length)
   double friction = 0.3;            // Coulomb coefficient
+  double contact_stiffness = 1e5;   // physics.contact soft: normal and tangential, N/m per metre of tether
+  double contact_damping = 100;     // physics.contact soft: N s/m per metre of tether
   PoseSpec anchor;                  // pose of the tether root; the tether leaves along the anchor's +x;
                                     // key absent: laid straight behind the capsule (root = rear end - length * heading, +x = heading)
   bool anchor_fixed = true;         // true: root clamped at the anchor; false: free end (slides through barriers/posts)
@@ -85,6 +92,12 @@ struct PhysicsSpec {
   double dt = 1e-3;                 // fixed step, s
   Eigen::Vector3d gravity{0, 0, -9.81};  // m/s^2
   int solver_iterations = 50;
+  // How the tether links and the capsule touch the floor and barriers. bullet (default): Bullet's
+  // multibody contact rows, O(links^2) per step. soft (experimental): compliant contacts solved
+  // with the implicit joint springs in one O(links) pass (tether/soft_contacts.h), 3-15x faster,
+  // but long tethers sliding over the floor still blow up with it (issue 4). Key
+  // `contact: bullet | soft`.
+  bool soft_contact = false;
 };
 
 struct MagneticsSpec {

@@ -44,8 +44,10 @@ void ParseCapsuleSection(const scene_yaml::SourceInfo& src, const YAML::Node& no
   ReadMagnet(magnet, &c.magnet);
   magnet.Finish();
   r.Read("friction", &c.friction, Range::Closed(0, 10));
-  r.Read("rolling_friction", &c.rolling_friction, Range::Closed(0, c.radius));
-  r.Read("spinning_friction", &c.spinning_friction, Range::Closed(0, c.radius));
+  if (r.Read("rolling_friction", &c.rolling_friction, Range::Closed(0, c.radius))) c.rolling_resistance_given = true;
+  if (r.Read("spinning_friction", &c.spinning_friction, Range::Closed(0, c.radius))) c.rolling_resistance_given = true;
+  r.Read("contact_stiffness", &c.contact_stiffness, Range::LeftOpen(0, 1e9));
+  r.Read("contact_damping", &c.contact_damping, Range::NonNegative());
   if (!r.Read("initial", &c.initial)) {
     // resting on the default floor (top at z = 0), horizontal, heading +x (Cz = Ry(pi/2) z = x)
     c.initial = PoseSpec{Eigen::Vector3d(0, 0, c.radius), Eigen::Vector3d(0, 0.5 * magnetics::kPi, 0)};
@@ -94,6 +96,8 @@ void ParseTetherSection(const scene_yaml::SourceInfo& src, const YAML::Node& nod
   r.Read("torsional_stiffness", &t.torsional_stiffness, Range::NonNegative());
   r.Read("damping", &t.damping, Range::NonNegative());
   r.Read("friction", &t.friction, Range::Closed(0, 10));
+  r.Read("contact_stiffness", &t.contact_stiffness, Range::LeftOpen(0, 1e9));
+  r.Read("contact_damping", &t.contact_damping, Range::NonNegative());
   if (!r.Read("anchor", &t.anchor)) {
     // laid straight behind the capsule (parsed before the tether): the root `length` back from the
     // capsule's rear end along its heading, leaving along +x = the heading

@@ -55,6 +55,12 @@ void ParsePhysicsSection(const scene_yaml::SourceInfo& src, const YAML::Node& no
   r.Read("dt", &p.dt, Range::LeftOpen(0, 0.01));
   r.Read("gravity", &p.gravity, Range::Closed(-100, 100));
   r.Read("solver_iterations", &p.solver_iterations, 1, 10000);
+  std::string contact;
+  if (r.Read("contact", &contact)) {
+    if (contact == "soft") p.soft_contact = true;
+    else if (contact == "bullet") p.soft_contact = false;
+    else r.Fail("contact", "expected soft or bullet, got '" + contact + "'");
+  }
   r.Finish();
 }
 

@@ -144,6 +144,24 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
   to.spring_mode = options.spring_mode;
   to.anchor_fixed = scene.tether.anchor_fixed;
   to.contact_threshold = options.contact_threshold;
+  // the soft contacts are solved inside the implicit spring pass; the other spring modes (kept for
+  // comparisons in tests) fall back to Bullet's contacts (world.h)
+  to.soft_contacts = scene.physics.soft_contact && options.spring_mode == tether::SpringMode::kImplicit;
+  if (to.soft_contacts && scene.capsule.rolling_resistance_given)
+    throw SceneError(where + ": capsule.rolling_friction / spinning_friction: expected only with physics.contact: bullet (the soft contacts have no rolling resistance)");
+  to.tether_contact_stiffness = scene.tether.contact_stiffness;
+  to.tether_contact_damping = scene.tether.contact_damping;
+  to.capsule_contact_stiffness = scene.capsule.contact_stiffness;
+  to.capsule_contact_damping = scene.capsule.contact_damping;
+  auto contact_box = [](const BoxSpec& box) {
+    tether::ContactBox c;
+    c.X_WB = box.pose.ToIsometry();
+    c.half_extents = 0.5 * box.size;
+    c.friction = box.friction;
+    return c;
+  };
+  to.soft_contact_boxes.push_back(contact_box(scene.floor));
+  for (const BoxSpec& b : scene.barriers) to.soft_contact_boxes.push_back(contact_box(b));
   std::string error;
   tether_ = tether::BuildTether(tp, &cb, scene.tether.anchor.ToIsometry(), to, &error);
   if (!tether_) throw SceneError(where + ": " + error);
@@ -315,8 +333,19 @@ Eigen::Vector3d World::ContactForceOn(const btCollisionObject* body_filter, bool
   return impulse / dt_;
 }
 
-Eigen::Vector3d World::BarrierContactForce() const { return ContactForceOn(nullptr, true); }
+Eigen::Vector3d World::BarrierContactForce() const {
+  Eigen::Vector3d f = ContactForceOn(nullptr, true);
+  if (const tether::SoftContacts* soft = tether_->soft_contacts())
+    for (int b = 1; b < static_cast<int>(soft->boxes().size()); ++b) f += soft->ForceOnBox(b);  // 0: floor
+  return f;
+}
 Eigen::Vector3d World::CapsuleContactForce() const {
+  if (const tether::SoftContacts* soft = tether_->soft_contacts()) {
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    const int capsule_shape = static_cast<int>(soft->shapes().size()) - 1;  // the last (tether_builder.h)
+    for (int b = 0; b < static_cast<int>(soft->boxes().size()); ++b) f += soft->ForceOnBox(b, capsule_shape);
+    return f;
+  }
   return ContactForceOn(tether_->capsule_collider(), false);
 }
 
@@ -328,6 +357,7 @@ int World::ContactPoints() const {
     for (int c = 0; c < manifold->getNumContacts(); ++c)
       if (manifold->getContactPoint(c).getDistance() <= manifold->getContactProcessingThreshold()) ++points;
   }
+  if (const tether::SoftContacts* soft = tether_->soft_contacts()) points += soft->ActiveContacts();
   return points;
 }
 
@@ -343,6 +373,8 @@ double World::MaxBarrierPenetration() const {
     for (int c = 0; c < manifold->getNumContacts(); ++c)
       depth = std::max(depth, -static_cast<double>(manifold->getContactPoint(c).getDistance()));
   }
+  if (const tether::SoftContacts* soft = tether_->soft_contacts())
+    for (int b = 1; b < static_cast<int>(soft->boxes().size()); ++b) depth = std::max(depth, soft->MaxPenetration(b));
   return depth;
 }
 
@@ -351,6 +383,7 @@ TetherEnergy World::Energy() const {
   e.kinetic = tether_->KineticEnergy();
   e.gravity = tether_->GravityEnergy(gravity_);
   e.elastic = tether_->ElasticEnergy();
+  if (const tether::SoftContacts* soft = tether_->soft_contacts()) e.elastic += soft->ElasticEnergy();
   return e;
 }
 

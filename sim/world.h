@@ -39,6 +39,8 @@ struct ArmModel {
 };
 
 struct WorldOptions {
+  // kImplicit (the product); the others exist for comparisons and make the tether touch through
+  // Bullet's contacts whatever tether.contact says (soft contacts live in the implicit pass)
   tether::SpringMode spring_mode = tether::SpringMode::kImplicit;
   double blow_up_rate = 500;          // rad/s or m/s: any generalized speed above it fails the step
   double world_margin = 1.0;          // m: the world box is the static geometry's box grown by this
@@ -56,7 +58,7 @@ struct StepResult {
 struct TetherEnergy {
   double kinetic = 0;  // J, tether links and capsule
   double gravity = 0;  // J, relative to z = 0
-  double elastic = 0;  // J, joint springs
+  double elastic = 0;  // J, joint springs and the tether's soft contacts
   double total() const { return kinetic + gravity + elastic; }
 };
 
@@ -96,8 +98,8 @@ class World {
   // Same, exerted by the capsule alone on barriers and floor (N, W).
   Eigen::Vector3d CapsuleContactForce() const;
   TetherEnergy Energy() const;
-  // Manifold points within the contact threshold after the last step (each gives one normal and two
-  // friction rows to the solver).
+  // Contact points after the last step: Bullet's manifold points within the contact threshold (each
+  // gives one normal and two friction rows to the solver) plus the tether's loaded soft contacts.
   int ContactPoints() const;
   // Deepest penetration of the tether or capsule into any barrier in the last step's contacts, m
   // (0 when nothing penetrates).

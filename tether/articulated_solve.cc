@@ -33,7 +33,7 @@ Eigen::Vector3d Vec(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v
 }  // namespace
 
 void ArticulatedSolver::Solve(const btMultiBody& body, const std::vector<Eigen::Matrix3d>& armature,
-                              const double* tau, double* x) {
+                              const double* tau, double* x, const std::vector<BodyLoad>* loads) {
   const int n = body.getNumLinks();
   links_.resize(n);
   const bool fixed = body.hasFixedBase();
@@ -50,6 +50,16 @@ void ArticulatedSolver::Solve(const btMultiBody& body, const std::vector<Eigen::
     if (!fixed)
       for (int k = 0; k < 6; ++k) base_.pA[k] = -tau[k];
   }
+  // a Cartesian load is part of the body's own inertia and (with a minus sign: pA is the force the
+  // body needs, at zero velocity) of its bias force, before the tip-to-root pass folds it in.
+  auto add_load = [&](LinkScratch& s, int index) {
+    if (!loads || index >= static_cast<int>(loads->size())) return;
+    const BodyLoad& load = (*loads)[index];
+    if (!load.active) return;
+    s.IA += load.inertia;
+    s.pA -= load.force;
+  };
+  add_load(base_, 0);
   for (int i = 0; i < n; ++i) {
     const btMultibodyLink& link = body.getLink(i);
     LinkScratch& s = links_[i];
@@ -62,6 +72,7 @@ void ArticulatedSolver::Solve(const btMultiBody& body, const std::vector<Eigen::
     s.IA.topLeftCorner<3, 3>() = R * Vec(link.m_inertiaLocal).asDiagonal() * R.transpose();
     s.IA.bottomRightCorner<3, 3>() = link.m_mass * Eigen::Matrix3d::Identity();
     s.pA.setZero();
+    add_load(s, i + 1);
     s.S.setZero();
     for (int k = 0; k < link.m_dofCount; ++k) {
       s.S.col(k).head<3>() = R * Vec(link.m_axes[k].m_topVec);

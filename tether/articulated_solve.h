@@ -24,17 +24,34 @@
 
 namespace capsim::tether {
 
+// A Cartesian load on one body (link or base) for Solve: an added spatial inertia B (symmetric,
+// positive semi-definite) and an applied spatial force f, both about the body's COM in world axes,
+// (omega, v) / (torque, force) order. Solve then returns x with (M + A + sum J_b^T B_b J_b) x =
+// tau + sum J_b^T f_b, J_b the body's spatial (COM) Jacobian. B = h J_p^T D J_p is how backward Euler
+// sees a point spring-damper of impedance D at a contact point p on the body (tether/soft_contacts.h).
+struct BodyLoad {
+  Eigen::Matrix<double, 6, 6> inertia = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> force = Eigen::Matrix<double, 6, 1>::Zero();
+  bool active = false;  // false: ignored (no load on this body)
+};
+
 class ArticulatedSolver {
  public:
-  // armature: per multibody link, a dofCount x dofCount symmetric block (empty entries: zero).
-  // tau and x: 6 + body.getNumDofs() entries (Bullet's ordering). Base entries of a fixed-base body
-  // are ignored in tau and zero in x.
-  void Solve(const btMultiBody& body, const std::vector<Eigen::Matrix3d>& armature,
-             const double* tau, double* x);
-
- private:
   using Vec6 = Eigen::Matrix<double, 6, 1>;
   using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+  // armature: per multibody link, a dofCount x dofCount symmetric block (empty entries: zero).
+  // tau and x: 6 + body.getNumDofs() entries (Bullet's ordering). Base entries of a fixed-base body
+  // are ignored in tau and zero in x. loads (may be null): per body, index multibody link + 1
+  // (0 = the base), size getNumLinks() + 1.
+  void Solve(const btMultiBody& body, const std::vector<Eigen::Matrix3d>& armature,
+             const double* tau, double* x, const std::vector<BodyLoad>* loads = nullptr);
+
+  // Spatial velocity change (omega, v of the COM, world axes) of multibody link `link` (-1: the
+  // base) in the last Solve's x: J_b x.
+  const Vec6& BodyDelta(int link) const { return link < 0 ? base_.a : links_[link].a; }
+
+ private:
   using Mat63 = Eigen::Matrix<double, 6, 3>;
   struct LinkScratch {
     Mat6 IA;                  // articulated inertia about the COM

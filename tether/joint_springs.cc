@@ -2,6 +2,8 @@
 #include "tether/joint_springs.h"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 
 #include <bullet/BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
@@ -93,7 +95,19 @@ void JointSprings::ApplyImplicitStep(double h) {
     armature_[j.link] = h * J.transpose() * ch.asDiagonal() * J;
     for (int k = 0; k < 3; ++k) tau_[offset + k] = h * tau[k];
   }
-  solver_.Solve(*m_bodyA, armature_, tau_.data(), dv_.data());
+  if (!contacts_) {
+    solver_.Solve(*m_bodyA, armature_, tau_.data(), dv_.data());
+  } else {
+    // springs and contacts in one backward-Euler solve; a contact that starts or stops sliding
+    // changes the load, so solve again (each pass O(links); soft_contacts.h)
+    contacts_->Begin(*m_bodyA, h);
+    do {
+      loads_.assign(m_bodyA->getNumLinks() + 1, BodyLoad{});
+      contacts_->AddLoads(&loads_);
+      solver_.Solve(*m_bodyA, armature_, tau_.data(), dv_.data(), &loads_);
+    } while (contacts_->Update(solver_));
+    contacts_->Commit(solver_);
+  }
   m_bodyA->applyDeltaVeeMultiDof(dv_.data(), 1);
 }
 

@@ -40,6 +40,7 @@
 #include <Eigen/Core>
 
 #include "tether/articulated_solve.h"
+#include "tether/soft_contacts.h"
 #include <bullet/BulletDynamics/Featherstone/btMultiBody.h>
 #include <bullet/BulletDynamics/Featherstone/btMultiBodyConstraint.h>
 
@@ -77,6 +78,9 @@ class JointSprings : public btMultiBodyConstraint {
   void ApplyImplicitStep(double h);
   // Elastic energy 1/2 sum K_r theta_r^2, J.
   double ElasticEnergy() const;
+  // kImplicit only: soft contacts solved in the same backward-Euler pass (tether/soft_contacts.h);
+  // null: none. Not owned.
+  void SetSoftContacts(SoftContacts* contacts) { contacts_ = contacts; }
 
   // btMultiBodyConstraint
   void finalizeMultiDof() override;
@@ -94,6 +98,8 @@ class JointSprings : public btMultiBodyConstraint {
   ArticulatedSolver solver_;        // kImplicit
   std::vector<Eigen::Matrix3d> armature_;  // per multibody link, h H
   std::vector<double> tau_, dv_;    // 6 + dofs
+  SoftContacts* contacts_ = nullptr;
+  std::vector<BodyLoad> loads_;     // per body (link + 1), the contacts' Cartesian loads
   double last_dt_ = 0;              // s; warm start only while the step size is unchanged
 };
 

@@ -52,7 +52,7 @@ TetherBody::~TetherBody() {
 }
 
 const btCollisionObject* TetherBody::capsule_collider() const {
-  return capsule_link_ >= 0 ? body_->getLink(capsule_link_).m_collider : nullptr;
+  return capsule_link_ >= 0 ? body_->getLink(capsule_link_).m_collider : nullptr;  // null if soft
 }
 
 Eigen::Isometry3d TetherBody::LinkPose(int link) const {
@@ -221,13 +221,17 @@ std::unique_ptr<TetherBody> BuildTether(const TetherParams& params, const Capsul
     t->colliders_.push_back(std::move(col));
     t->collider_groups_.push_back(group);
   };
-  if (options.tether_collides) {
+  if (options.soft_contacts && options.spring_mode != SpringMode::kImplicit) {
+    *error = "tether: soft contacts are solved with the implicit joint springs (spring mode kImplicit)";
+    return nullptr;
+  }
+  if (options.tether_collides && !options.soft_contacts) {
     for (int k = 0; k < N; ++k) {
       add_collider(t->TetherLinkIndex(k), new btCapsuleShapeX(d.radius, std::max(l - 2 * d.radius, 0.0)),
                    params.friction, kGroupTether);
     }
   }
-  if (capsule) {
+  if (capsule && !options.soft_contacts) {
     btCollisionShape* shell = nullptr;
     if (capsule->end_radius >= capsule->radius) {
       shell = new btCapsuleShapeZ(capsule->radius, capsule->length - 2 * capsule->radius);
@@ -245,6 +249,34 @@ std::unique_ptr<TetherBody> BuildTether(const TetherParams& params, const Capsul
     t->colliders_.back()->setSpinningFriction(capsule->spinning_friction);
   }
   t->springs_ = std::make_unique<JointSprings>(mb, std::move(elastic), options.spring_mode);
+  if (options.soft_contacts) {
+    std::vector<int> links;
+    if (options.tether_collides)
+      for (int k = 0; k < N; ++k) links.push_back(t->TetherLinkIndex(k));
+    std::vector<ContactShape> shapes =
+        TetherLinkShapes(links, l, d.radius, params.friction, options.tether_contact_stiffness,
+                         options.tether_contact_damping);
+    if (capsule) {
+      // the shell as the Bullet collider above describes it: a pill (two end-hemisphere centres,
+      // radius = the shell radius) or a cylinder with rims rounded by end_radius
+      ContactShape shell;
+      shell.link = t->capsule_link_;
+      const bool pill = capsule->end_radius >= capsule->radius;
+      shell.kind = pill ? ContactShape::Kind::kSpheres : ContactShape::Kind::kRoundedCylinder;
+      const double e = pill ? capsule->radius : capsule->end_radius;
+      const double half = 0.5 * capsule->length - e;
+      shell.centres_B = {Eigen::Vector3d(0, 0, -half), Eigen::Vector3d(0, 0, half)};
+      shell.radius = e;
+      shell.axis_B = Eigen::Vector3d::UnitZ();
+      shell.rim_radius = capsule->radius - e;
+      shell.stiffness = options.capsule_contact_stiffness;
+      shell.damping = options.capsule_contact_damping;
+      shell.friction = capsule->friction;
+      shapes.push_back(shell);
+    }
+    t->soft_contacts_ = std::make_unique<SoftContacts>(std::move(shapes), options.soft_contact_boxes);
+    t->springs_->SetSoftContacts(t->soft_contacts_.get());
+  }
 
   btAlignedObjectArray<btQuaternion> scratch_q;
   btAlignedObjectArray<btVector3> scratch_m;

@@ -26,6 +26,7 @@
 #include <bullet/BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
 #include "tether/joint_springs.h"
+#include "tether/soft_contacts.h"
 #include "tether/tether_params.h"
 #include "tether/tether_world.h"
 
@@ -63,6 +64,15 @@ struct TetherBuildOptions {
   double max_coordinate_velocity = 1e3;  // rad/s, m/s (Bullet's default of 100 clamps silently)
   double contact_threshold = 1e-3;       // m: manifold points farther apart make no solver rows
   bool tether_collides = true;           // false: only the capsule touches static geometry
+  // true: the tether links and the capsule touch soft_contact_boxes through soft contacts solved
+  // with the springs (tether/soft_contacts.h; needs SpringMode::kImplicit), not through Bullet's
+  // contact rows: no Bullet colliders then.
+  bool soft_contacts = false;
+  std::vector<ContactBox> soft_contact_boxes;
+  double tether_contact_stiffness = 1e5;   // N/m per metre of tether
+  double tether_contact_damping = 100;     // N s/m per metre of tether
+  double capsule_contact_stiffness = 1e5;  // N/m per shell contact point
+  double capsule_contact_damping = 10;     // N s/m per shell contact point
   double capsule_tolerance = 1e-3;       // m: allowed gap between the tether end and the capsule rear
 };
 
@@ -81,7 +91,10 @@ class TetherBody {
   int capsule_link() const { return capsule_link_; }  // multibody link index of the capsule, -1 if none
   // multibody link index of tether link k (0..N-1); -1 for the base (free root, k = 0).
   int TetherLinkIndex(int k) const { return anchor_fixed_ ? k : k - 1; }
-  const btCollisionObject* capsule_collider() const;
+  const btCollisionObject* capsule_collider() const;  // null with soft contacts
+  // The soft contacts (null unless TetherBuildOptions::soft_contacts): shapes 0..N-1 the tether
+  // links in order, shape N the capsule (if any).
+  const SoftContacts* soft_contacts() const { return soft_contacts_.get(); }
 
   // Recomputes the cached link poses (Bullet's step does not refresh m_cachedWorldTransform);
   // call after each step before LinkPose / GravityEnergy.
@@ -116,6 +129,7 @@ class TetherBody {
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders_;
   std::vector<int> collider_groups_;
   std::unique_ptr<JointSprings> springs_;
+  std::unique_ptr<SoftContacts> soft_contacts_;
 };
 
 // X_WR: the anchor frame (tether root, tether along +x). capsule may be null (tether alone, e.g.

@@ -10,6 +10,7 @@
 
 #include "tests/tether/bare_world.h"
 #include "tether/articulated_solve.h"
+#include "tether/soft_contacts.h"
 #include "tether/tether_builder.h"
 
 namespace capsim::tether {
@@ -124,6 +125,84 @@ TEST_P(ArticulatedSolve, WithArmatureSolvesMassPlusArmature) {
   ASSERT_GT(scale, 0);
   for (int i = 0; i < n; ++i) EXPECT_NEAR(back[i], x[i], kRelTol * scale) << "dof " << i;
   // and the armature changed the answer (else the check above would be the first test again)
+  const std::vector<double> plain = c.BulletMinv(tau);
+  double diff = 0;
+  for (int i = 0; i < n; ++i) diff = std::max(diff, std::abs(plain[i] - x[i]));
+  EXPECT_GT(diff, 0.1 * scale);
+}
+
+// Sets the body's generalized velocity (Bullet's ordering; base entries ignored when fixed).
+void SetVelocity(btMultiBody* mb, const std::vector<double>& v) {
+  if (!mb->hasFixedBase()) {
+    mb->setBaseOmega(btVector3(v[0], v[1], v[2]));
+    mb->setBaseVel(btVector3(v[3], v[4], v[5]));
+  }
+  for (int i = 0; i < mb->getNumLinks(); ++i) {
+    btScalar w[3] = {0, 0, 0};
+    for (int k = 0; k < mb->getLink(i).m_dofCount; ++k) w[k] = v[6 + mb->getLink(i).m_dofOffset + k];
+    mb->setJointVelMultiDof(i, w);
+  }
+}
+
+// Each body's 6 x n spatial Jacobian (COM, world axes), column by column from BodyVelocities.
+std::vector<Eigen::MatrixXd> BodyJacobians(btMultiBody* mb) {
+  const int n = 6 + mb->getNumDofs();
+  std::vector<Eigen::MatrixXd> J(mb->getNumLinks() + 1, Eigen::MatrixXd::Zero(6, n));
+  std::vector<Eigen::Matrix<double, 6, 1>> v;
+  for (int i = 0; i < n; ++i) {
+    if (mb->hasFixedBase() && i < 6) continue;
+    std::vector<double> e(n, 0.0);
+    e[i] = 1;
+    SetVelocity(mb, e);
+    BodyVelocities(*mb, &v);
+    for (size_t b = 0; b < J.size(); ++b) J[b].col(i) = v[b];
+  }
+  SetVelocity(mb, std::vector<double>(n, 0.0));
+  return J;
+}
+
+// With Cartesian loads (added spatial inertia B_b and force f_b on some bodies, base included) x
+// must satisfy (M + sum J_b^T B_b J_b) x = tau + sum J_b^T f_b, checked through Bullet's M^-1 as
+// x = M^-1 (tau + sum J_b^T (f_b - B_b J_b x)); the Jacobians come from BodyVelocities, which
+// tests/tether/soft_contacts_test.cc checks against finite differences.
+TEST_P(ArticulatedSolve, WithBodyLoadsSolvesMassPlusLoads) {
+  const bool fixed = GetParam();
+  Chain c(8, fixed);
+  btMultiBody* mb = c.tether->multibody();
+  const int n = 6 + mb->getNumDofs();
+  const std::vector<Eigen::MatrixXd> J = BodyJacobians(mb);
+  std::vector<BodyLoad> loads(mb->getNumLinks() + 1);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (size_t b = 0; b < loads.size(); b += 2) {  // every other body, the base among them
+    Eigen::Matrix<double, 3, 6> Jp;  // a point 5 mm off the COM: the contacts' shape of load
+    const Eigen::Vector3d r(0.005 * u(rng), 0.005 * u(rng), 0.005 * u(rng));
+    Jp << 0, r.z(), -r.y(), 1, 0, 0, -r.z(), 0, r.x(), 0, 1, 0, r.y(), -r.x(), 0, 0, 0, 1;
+    Eigen::Matrix3d D = Eigen::Matrix3d::Random() * 0.03;
+    D = D * D.transpose();  // ~1e-3 kg, the links' mass
+    loads[b].inertia = Jp.transpose() * D * Jp;
+    for (int k = 0; k < 6; ++k) loads[b].force[k] = 1e-3 * u(rng);
+    loads[b].active = true;
+  }
+  const std::vector<double> tau = RandomForce(n, fixed, 9);
+  std::vector<double> x(n);
+  ArticulatedSolver solver;
+  solver.Solve(*mb, {}, tau.data(), x.data(), &loads);
+  const Eigen::Map<const Eigen::VectorXd> xv(x.data(), n);
+  Eigen::VectorXd rhs = Eigen::Map<const Eigen::VectorXd>(tau.data(), n);
+  for (size_t b = 0; b < loads.size(); ++b) {
+    if (!loads[b].active || (b == 0 && fixed)) continue;
+    rhs += J[b].transpose() * (loads[b].force - loads[b].inertia * (J[b] * xv));
+  }
+  const std::vector<double> back = c.BulletMinv(std::vector<double>(rhs.data(), rhs.data() + n));
+  const double scale = MaxAbs(x);
+  ASSERT_GT(scale, 0);
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(back[i], x[i], kRelTol * scale) << "dof " << i;
+  // BodyDelta is J_b x
+  for (int link = -1; link < mb->getNumLinks(); ++link) {
+    const Eigen::Matrix<double, 6, 1> expected = J[link + 1] * xv;
+    EXPECT_LT((solver.BodyDelta(link) - expected).norm(), kRelTol * scale + 1e-15) << "body " << link;
+  }
   const std::vector<double> plain = c.BulletMinv(tau);
   double diff = 0;
   for (int i = 0; i < n; ++i) diff = std::max(diff, std::abs(plain[i] - x[i]));

@@ -1,0 +1,210 @@
+// Soft tether contacts (tether/soft_contacts.h): the sphere-box distance, the point velocities they
+// use against finite differences, and the physics a resting or sliding tether must show. (The
+// solver's Cartesian loads are checked in articulated_solve_test.cc.)
+#include <cmath>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tests/tether/bare_world.h"
+#include "tether/soft_contacts.h"
+#include "tether/tether_builder.h"
+
+namespace capsim::tether {
+namespace {
+
+constexpr double kG = 9.81;
+
+TEST(SoftContacts, SphereBoxDistanceOutsideAFaceAnEdgeAndInside) {
+  ContactBox box;
+  box.X_WB = Eigen::Isometry3d(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
+  box.X_WB.translation() = Eigen::Vector3d(1, 2, 3);
+  box.half_extents = Eigen::Vector3d(0.1, 0.2, 0.3);
+  const Eigen::Matrix3d R = box.X_WB.linear();
+  auto world = [&](const Eigen::Vector3d& p_B) { return Eigen::Vector3d(box.X_WB * p_B); };
+  // above the +z face
+  SphereBoxDistance d = DistanceSphereBox(box, world({0.05, -0.1, 0.35}), 0.02);
+  EXPECT_NEAR(d.distance, 0.03, 1e-12);
+  EXPECT_LT((d.normal_W - R.col(2)).norm(), 1e-12);
+  EXPECT_LT((d.surface_point_W - world({0.05, -0.1, 0.3})).norm(), 1e-12);
+  // beyond the edge x = +0.1, z = +0.3, diagonally
+  d = DistanceSphereBox(box, world({0.13, 0, 0.34}), 0.01);
+  EXPECT_NEAR(d.distance, 0.05 - 0.01, 1e-12);
+  EXPECT_LT((d.normal_W - R * Eigen::Vector3d(0.6, 0, 0.8)).norm(), 1e-12);
+  // inside, nearest the -y face
+  d = DistanceSphereBox(box, world({0.0, -0.19, 0.0}), 0.005);
+  EXPECT_NEAR(d.distance, -0.01 - 0.005, 1e-12);
+  EXPECT_LT((d.normal_W + R.col(1)).norm(), 1e-12);
+  EXPECT_LT((d.surface_point_W - world({0.0, -0.2, 0.0})).norm(), 1e-12);
+}
+
+// The floor: a 2 m x 2 m x 0.2 m box, top face through the origin, tilted about y by `tilt` rad.
+ContactBox Floor(double friction, double tilt = 0) {
+  ContactBox box;
+  box.X_WB = Eigen::Isometry3d(Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitY()));
+  box.X_WB.translation() = box.X_WB.linear() * Eigen::Vector3d(0, 0, -0.1);
+  box.half_extents = Eigen::Vector3d(1, 1, 0.1);
+  box.friction = friction;
+  return box;
+}
+
+struct FloorTether {
+  testing::BareWorld bare{btVector3(0, 0, -kG)};
+  std::unique_ptr<TetherBody> tether;
+  TetherParams params;
+
+  // A free tether (no clamp, no capsule), 20 mm links, laid straight along the floor's x (tilted
+  // with it) with its axis `lift` above the surface plus its radius.
+  FloorTether(int links, double friction, double tilt, double lift) {
+    params.links = links;
+    params.length = 0.02 * links;
+    params.mass = 0.001 * links;
+    params.friction = friction;
+    params.damping = 1e-4;
+    TetherBuildOptions o;
+    o.anchor_fixed = false;
+    o.soft_contacts = true;
+    o.soft_contact_boxes = {Floor(friction, tilt)};
+    Eigen::Isometry3d X_WR(Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitY()));
+    X_WR.translation() = X_WR.linear() * Eigen::Vector3d(-0.5 * params.length, 0, 0.5 * params.diameter + lift);
+    std::string error;
+    tether = BuildTether(params, nullptr, X_WR, o, &error);
+    EXPECT_TRUE(tether) << error;
+    EXPECT_TRUE(tether->AddToWorld(bare.world.get()));
+  }
+  bool Step(double dt) {
+    bare.Step(dt);
+    tether->RefreshKinematics();
+    const btMultiBody* mb = tether->multibody();
+    const btScalar* v = mb->getVelocityVector();
+    for (int i = 0; i < 6 + mb->getNumDofs(); ++i)
+      if (!std::isfinite(v[i]) || std::abs(v[i]) > 100) return false;
+    return true;
+  }
+  Eigen::Vector3d CentreOfMass() const {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int k = 0; k < params.links; ++k) c += tether->LinkPose(tether->TetherLinkIndex(k)).translation();
+    return c / params.links;
+  }
+  double TotalEnergy() const {
+    return tether->KineticEnergy() + tether->GravityEnergy(Eigen::Vector3d(0, 0, -kG)) +
+           tether->ElasticEnergy() + tether->soft_contacts()->ElasticEnergy();
+  }
+};
+
+// Dropped 1 mm, a 20-link tether comes to rest with the floor carrying its weight (the contact
+// forces sum to m g within 0.1 %) and its axis sunk by weight per length / stiffness (the model's
+// static deflection, 0.49 N/m / 1e5 N/m^2 = 4.9 um, within 1 %).
+TEST(SoftContacts, TetherRestsOnTheFloorWithItsWeightCarried) {
+  FloorTether t(20, 0.3, 0, 0.001);
+  for (int i = 0; i < 1000; ++i) ASSERT_TRUE(t.Step(1e-3)) << "step " << i;
+  const double weight = t.params.mass * kG;
+  EXPECT_NEAR(t.tether->soft_contacts()->ForceOnBox(0).z(), -weight, 1e-3 * weight);
+  const double sink = weight / t.params.length / 1e5;
+  EXPECT_NEAR(0.5 * t.params.diameter - t.CentreOfMass().z(), sink, 0.01 * sink);
+}
+
+// On a plane tilted below the friction angle (tan 0.2 = 0.20 < mu = 0.3) the tether stays put (the
+// bristles hold it: < 10 um in 1 s); above it (tan 0.4 = 0.42) it slides down with
+// a = g (sin a - mu cos a), ~1.1 m/s^2: the coefficient recovered from the measured acceleration
+// (over 0.2-0.5 s, after the landing) is mu within 5 %, the tolerance to which the passes iterate
+// the slide damper to mu f_n (measured 0.3076).
+TEST(SoftContacts, TetherOnAnInclineSticksBelowTheFrictionAngleAndSlidesAbove) {
+  const double mu = 0.3;
+  {
+    FloorTether t(10, mu, 0.2, 0);
+    for (int i = 0; i < 100; ++i) ASSERT_TRUE(t.Step(1e-3));
+    const Eigen::Vector3d start = t.CentreOfMass();
+    for (int i = 0; i < 1000; ++i) ASSERT_TRUE(t.Step(1e-3)) << "step " << i;
+    EXPECT_LT((t.CentreOfMass() - start).norm(), 1e-5);
+  }
+  {
+    const double tilt = 0.4;
+    FloorTether t(10, mu, tilt, 0);
+    for (int i = 0; i < 200; ++i) ASSERT_TRUE(t.Step(1e-3));
+    const Eigen::Vector3d p0 = t.CentreOfMass();
+    for (int i = 0; i < 150; ++i) ASSERT_TRUE(t.Step(1e-3));
+    const Eigen::Vector3d p1 = t.CentreOfMass();
+    for (int i = 0; i < 150; ++i) ASSERT_TRUE(t.Step(1e-3));
+    const Eigen::Vector3d p2 = t.CentreOfMass();
+    const double a = ((p2 - p1) - (p1 - p0)).norm() / (0.15 * 0.15);
+    EXPECT_GT(a, 0.5 * kG * (std::sin(tilt) - mu * std::cos(tilt)));  // it slides, accelerating
+    const double mu_measured = (std::sin(tilt) - a / kG) / std::cos(tilt);
+    EXPECT_NEAR(mu_measured, mu, 0.05 * mu);
+  }
+}
+
+// Dropped 5 mm with friction and tether damping, the total energy (kinetic, gravity, joint and
+// contact springs) never grows: backward Euler on passive springs and dampers, and friction only
+// dissipates. Bound per step 1e-9 J (round-off and the first-order bristle reset at a stick/slide
+// change, ~(mu f_n)^2 / 2k ~ 1e-10 J per contact).
+TEST(SoftContacts, DroppedTetherNeverGainsEnergy) {
+  FloorTether t(10, 0.3, 0, 0.005);
+  double previous = t.TotalEnergy(), max_rise = 0;
+  for (int i = 0; i < 1000; ++i) {
+    ASSERT_TRUE(t.Step(1e-3)) << "step " << i;
+    const double e = t.TotalEnergy();
+    max_rise = std::max(max_rise, e - previous);
+    previous = e;
+  }
+  EXPECT_LT(max_rise, 1e-9);
+  EXPECT_LT(t.tether->KineticEnergy(), 1e-9);  // and it came to rest
+}
+
+// The point velocities the contacts use (BodyVelocities: omega and v of each COM in W) against the
+// finite difference of the link poses over a tiny position step. Step 1e-6 s at rates ~1: the
+// first-order error is ~1e-6 relative; 1e-5 allows for it.
+TEST(SoftContacts, BodyVelocitiesMatchTheFiniteDifferenceOfThePoses) {
+  for (bool fixed : {true, false}) {
+    testing::BareWorld bare(btVector3(0, 0, 0));
+    TetherParams p;
+    p.links = 6;
+    CapsuleBody capsule;
+    capsule.X_WC = Eigen::Isometry3d(Eigen::Translation3d(p.length + 0.5 * capsule.length, 0, 0) *
+                                     Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+    TetherBuildOptions o;
+    o.anchor_fixed = fixed;
+    std::string error;
+    auto t = BuildTether(p, &capsule, Eigen::Isometry3d::Identity(), o, &error);
+    ASSERT_TRUE(t) << error;
+    btMultiBody* mb = t->multibody();
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int i = 0; i < mb->getNumLinks(); ++i) {
+      btQuaternion q(btVector3(u(rng), u(rng), u(rng)).normalized(), 0.5 * u(rng));
+      const btScalar quat[4] = {q.x(), q.y(), q.z(), q.w()};
+      mb->setJointPosMultiDof(i, quat);
+    }
+    if (!fixed) {
+      mb->setBaseOmega(btVector3(u(rng), u(rng), u(rng)));
+      mb->setBaseVel(btVector3(u(rng), u(rng), u(rng)));
+    }
+    for (int i = 0; i < mb->getNumLinks(); ++i) {
+      btScalar w[3] = {u(rng), u(rng), u(rng)};
+      mb->setJointVelMultiDof(i, w);
+    }
+    t->RefreshKinematics();
+    std::vector<Eigen::Matrix<double, 6, 1>> v;
+    BodyVelocities(*mb, &v);
+    std::vector<Eigen::Isometry3d> before;
+    for (int link = -1; link < mb->getNumLinks(); ++link) before.push_back(t->LinkPose(link));
+    const double h = 1e-6;
+    mb->stepPositionsMultiDof(h);
+    t->RefreshKinematics();
+    for (int link = -1; link < mb->getNumLinks(); ++link) {
+      const Eigen::Isometry3d after = t->LinkPose(link);
+      const Eigen::Vector3d v_fd = (after.translation() - before[link + 1].translation()) / h;
+      const Eigen::AngleAxisd turn(after.linear() * before[link + 1].linear().transpose());
+      const Eigen::Vector3d w_fd = turn.axis() * turn.angle() / h;
+      const double scale = 1 + v[link + 1].norm();
+      EXPECT_LT((v_fd - v[link + 1].tail<3>()).norm(), 1e-5 * scale) << "fixed " << fixed << " link " << link;
+      EXPECT_LT((w_fd - v[link + 1].head<3>()).norm(), 1e-5 * scale) << "fixed " << fixed << " link " << link;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace capsim::tether

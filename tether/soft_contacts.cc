@@ -1,0 +1,313 @@
+// Soft tether contacts solved in the backward-Euler articulated pass (model in soft_contacts.h).
+#include "tether/soft_contacts.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace capsim::tether {
+namespace {
+
+using Mat36 = Eigen::Matrix<double, 3, 6>;
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
+
+Eigen::Vector3d Vec(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
+
+Eigen::Matrix3d Rotation(const btTransform& T) {
+  Eigen::Matrix3d R;
+  const btMatrix3x3& B = T.getBasis();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) R(i, j) = B[i][j];
+  return R;
+}
+
+// v_p = v + omega x r = J_p (omega, v), J_p = [-[r]x, I].
+Mat36 PointJacobian(const Eigen::Vector3d& r) {
+  Mat36 J;
+  J.leftCols<3>() = -Skew(r);
+  J.rightCols<3>().setIdentity();
+  return J;
+}
+
+}  // namespace
+
+SphereBoxDistance DistanceSphereBox(const ContactBox& box, const Eigen::Vector3d& centre_W, double radius) {
+  const Eigen::Vector3d p_B = box.X_WB.inverse() * centre_W;
+  const Eigen::Vector3d& h = box.half_extents;
+  const Eigen::Vector3d q = p_B.cwiseAbs() - h;
+  SphereBoxDistance out;
+  Eigen::Vector3d n_B, surface_B;
+  if (q.maxCoeff() > 0) {
+    surface_B = p_B.cwiseMax(-h).cwiseMin(h);
+    const Eigen::Vector3d diff = p_B - surface_B;
+    const double d = diff.norm();
+    n_B = diff / d;
+    out.distance = d - radius;
+  } else {
+    int axis = 0;
+    q.maxCoeff(&axis);
+    const double sign = p_B[axis] >= 0 ? 1.0 : -1.0;
+    n_B = Eigen::Vector3d::Zero();
+    n_B[axis] = sign;
+    surface_B = p_B;
+    surface_B[axis] = sign * h[axis];
+    out.distance = q[axis] - radius;
+  }
+  out.normal_W = box.X_WB.linear() * n_B;
+  out.surface_point_W = box.X_WB * surface_B;
+  return out;
+}
+
+void BodyVelocities(const btMultiBody& body, std::vector<Eigen::Matrix<double, 6, 1>>* out) {
+  const int n = body.getNumLinks();
+  // Bullet gives each body's (omega, v) in its own COM frame; index 0 the base, i + 1 link i
+  std::vector<btVector3> omega(n + 1), vel(n + 1);
+  body.compTreeLinkVelocities(omega.data(), vel.data());
+  out->resize(n + 1);
+  for (int i = 0; i <= n; ++i) {
+    const btTransform& T = i == 0 ? body.getBaseWorldTransform() : body.getLink(i - 1).m_cachedWorldTransform;
+    const Eigen::Matrix3d R = Rotation(T);
+    (*out)[i].head<3>() = R * Vec(omega[i]);
+    (*out)[i].tail<3>() = R * Vec(vel[i]);
+  }
+}
+
+std::vector<ContactShape> TetherLinkShapes(const std::vector<int>& links, double link_length,
+                                           double radius, double friction,
+                                           double stiffness_per_length, double damping_per_length,
+                                           int points_per_link) {
+  const int P = std::max(1, points_per_link);
+  std::vector<ContactShape> shapes;
+  for (int link : links) {
+    ContactShape shape;
+    shape.link = link;
+    shape.kind = ContactShape::Kind::kSpheres;
+    for (int j = 0; j < P; ++j)
+      shape.centres_B.emplace_back(((j + 0.5) / P - 0.5) * link_length, 0, 0);
+    shape.radius = radius;
+    shape.stiffness = stiffness_per_length * link_length / P;
+    shape.damping = damping_per_length * link_length / P;
+    shape.friction = friction;
+    shape.rolls = false;
+    shapes.push_back(shape);
+  }
+  return shapes;
+}
+
+int SoftContacts::CandidateCount(const ContactShape& shape) {
+  return shape.kind == ContactShape::Kind::kSpheres ? static_cast<int>(shape.centres_B.size())
+                                                    : 5 * static_cast<int>(shape.centres_B.size());
+}
+
+SoftContacts::SoftContacts(std::vector<ContactShape> shapes, std::vector<ContactBox> boxes)
+    : shapes_(std::move(shapes)), boxes_(std::move(boxes)) {
+  int keys = 0;
+  for (const ContactShape& shape : shapes_) {
+    key_offset_.push_back(keys);
+    keys += CandidateCount(shape) * static_cast<int>(boxes_.size());
+  }
+  bristles_.assign(keys, Bristle{});
+}
+
+void SoftContacts::Candidates(const ContactShape& shape, const Eigen::Isometry3d& X_WB,
+                              const ContactBox& box, std::vector<Eigen::Vector3d>* centres_W) const {
+  centres_W->clear();
+  if (shape.kind == ContactShape::Kind::kSpheres) {
+    for (const Eigen::Vector3d& c : shape.centres_B) centres_W->push_back(X_WB * c);
+    return;
+  }
+  // rounded cylinder: per rim, the rim point deepest toward the box (against the box's normal at
+  // the rim centre), and four fixed rim points used only when the axis is within 30 deg of that
+  // normal (standing on an end face, where the deepest rim point is ill-defined); unused slots
+  // are placed far away so that every candidate keeps its key.
+  const Eigen::Vector3d axis_W = X_WB.linear() * shape.axis_B;
+  Eigen::Vector3d e1 = axis_W.unitOrthogonal(), e2 = axis_W.cross(e1);
+  for (const Eigen::Vector3d& c_B : shape.centres_B) {
+    const Eigen::Vector3d c = X_WB * c_B;
+    const Eigen::Vector3d n = DistanceSphereBox(box, c, 0).normal_W;
+    const Eigen::Vector3d n_perp = n - axis_W * axis_W.dot(n);
+    const double s = n_perp.norm();
+    const Eigen::Vector3d far = c + 1e6 * n;
+    centres_W->push_back(s > 1e-9 ? Eigen::Vector3d(c - shape.rim_radius * n_perp / s) : far);
+    const bool on_end = s < 0.5;  // sin(angle between axis and normal) < 0.5: within 30 deg
+    for (int q = 0; q < 4; ++q) {
+      const double a = 0.5 * M_PI * q;
+      centres_W->push_back(on_end ? Eigen::Vector3d(c + shape.rim_radius * (std::cos(a) * e1 + std::sin(a) * e2)) : far);
+    }
+  }
+}
+
+void SoftContacts::Begin(const btMultiBody& body, double h) {
+  h_ = h;
+  passes_ = 0;
+  active_.clear();
+  const int nb = static_cast<int>(boxes_.size());
+  if (nb == 0) return;
+  BodyVelocities(body, &velocities_);
+  for (size_t si = 0; si < shapes_.size(); ++si) {
+    const ContactShape& shape = shapes_[si];
+    const int link = shape.link;
+    const btTransform& T = link < 0 ? body.getBaseWorldTransform() : body.getLink(link).m_cachedWorldTransform;
+    Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+    X_WB.linear() = Rotation(T);
+    X_WB.translation() = Vec(T.getOrigin());
+    const Eigen::Vector3d w_W = velocities_[link + 1].head<3>();
+    const Eigen::Vector3d v_W = velocities_[link + 1].tail<3>();
+    const int count = CandidateCount(shape);
+    for (int b = 0; b < nb; ++b) {
+      Candidates(shape, X_WB, boxes_[b], &centres_);
+      for (int j = 0; j < count; ++j) {
+        const int key = key_offset_[si] + j * nb + b;
+        const SphereBoxDistance d = DistanceSphereBox(boxes_[b], centres_[j], shape.radius);
+        Bristle& bristle = bristles_[key];
+        if (!(d.distance < 0)) {
+          bristle.touching = false;
+          continue;
+        }
+        Active a;
+        a.key = key;
+        a.shape = static_cast<int>(si);
+        a.link = link;
+        a.box = b;
+        a.n = d.normal_W;
+        a.r = (shape.rolls ? d.surface_point_W : centres_[j]) - X_WB.translation();
+        a.v_free = v_W + w_W.cross(a.r);
+        a.delta = -d.distance;
+        a.k = shape.stiffness;
+        a.c = shape.damping;
+        a.mu = std::min(shape.friction, boxes_[b].friction);
+        if (!bristle.touching) {
+          bristle.touching = true;
+          bristle.s_W.setZero();
+          bristle.sliding = false;
+        }
+        // start from the mode the contact ended the last step in (most steps then need one pass)
+        if (bristle.sliding) {
+          a.mode = Mode::kSlide;
+          a.slide_damping = bristle.slide_damping;
+        }
+        a.s = bristle.s_W - a.n * a.n.dot(bristle.s_W);  // onto today's tangent plane
+        active_.push_back(a);
+      }
+    }
+  }
+}
+
+void SoftContacts::AddLoads(std::vector<BodyLoad>* loads) const {
+  for (const Active& a : active_) {
+    const Eigen::Matrix3d Dm = Impedance(a);
+    Eigen::Vector3d f0 = a.k * a.delta * a.n - Dm * a.v_free;
+    if (a.mode == Mode::kStick) f0 -= a.k * a.s;
+    const Mat36 J = PointJacobian(a.r);
+    BodyLoad& load = (*loads)[a.link + 1];
+    load.active = true;
+    load.inertia += h_ * J.transpose() * Dm * J;
+    load.force += h_ * J.transpose() * f0;  // an impulse, as the springs' h tau
+  }
+}
+
+Eigen::Matrix3d SoftContacts::Impedance(const Active& a) const {
+  const double D = a.c + h_ * a.k;
+  if (a.mode == Mode::kStick) return D * Eigen::Matrix3d::Identity();
+  // sliding: the normal spring-damper, and a tangential damper of the friction's size
+  const Eigen::Matrix3d nn = a.n * a.n.transpose();
+  return D * nn + a.slide_damping * (Eigen::Matrix3d::Identity() - nn);
+}
+
+Eigen::Vector3d SoftContacts::EndForce(const Active& a, const ArticulatedSolver& solver,
+                                       Eigen::Vector3d* v_end) const {
+  *v_end = a.v_free + PointJacobian(a.r) * solver.BodyDelta(a.link);
+  Eigen::Vector3d f = a.k * a.delta * a.n - Impedance(a) * *v_end;
+  if (a.mode == Mode::kStick) f -= a.k * a.s;
+  return f;
+}
+
+bool SoftContacts::Update(const ArticulatedSolver& solver) {
+  // after the last allowed pass the modes stay those of the solve, so that Commit's bristles and
+  // forces belong to the velocities the step keeps
+  if (++passes_ >= kMaxPasses) return false;
+  bool changed = false;
+  for (Active& a : active_) {
+    Eigen::Vector3d v_end;
+    a.force = EndForce(a, solver, &v_end);
+    // no release within the step: a contact found at its start stays a linear spring-damper to its
+    // end (passive; it may pull by at most k times the separation reached within the step). A
+    // contact that pulls carries no friction.
+    const double fn = std::max(0.0, a.force.dot(a.n));
+    const Eigen::Vector3d ft = a.force - a.n * a.n.dot(a.force);
+    const double D = a.c + h_ * a.k;
+    if (a.mode == Mode::kStick) {
+      if (ft.norm() > a.mu * fn) {
+        // outside the cone: slide, starting from the stick impedance scaled down to the cone
+        a.mode = Mode::kSlide;
+        a.slide_damping = D * a.mu * fn / ft.norm();
+        changed = true;
+      }
+    } else {
+      // sliding: the tangential damper that gives mu f_n at this pass's slip speed; as large as
+      // the stick impedance (the point barely moves): it sticks after all
+      const Eigen::Vector3d vt = v_end - a.n * a.n.dot(v_end);
+      const double vt_norm = vt.norm();
+      const double wanted = vt_norm > 0 ? a.mu * fn / vt_norm : (fn > 0 ? D : 0);
+      if (wanted >= D) {
+        a.mode = Mode::kStick;
+        changed = true;
+      } else if (std::abs(wanted - a.slide_damping) > 0.05 * a.slide_damping) {
+        a.slide_damping = wanted;
+        changed = true;
+      }
+    }
+  }
+  return changed;
+}
+
+void SoftContacts::Commit(const ArticulatedSolver& solver) {
+  for (Active& a : active_) {
+    Bristle& bristle = bristles_[a.key];
+    Eigen::Vector3d v_end;
+    a.force = EndForce(a, solver, &v_end);
+    const Eigen::Vector3d vt = v_end - a.n * a.n.dot(v_end);
+    // stick: the bristle stretches with the point's tangential material velocity; slide: it is
+    // left at the friction force of this step, f_t = -k s (so a contact that sticks next keeps it).
+    const Eigen::Vector3d ft = a.force - a.n * a.n.dot(a.force);
+    bristle.s_W = a.mode == Mode::kStick ? Eigen::Vector3d(a.s + h_ * vt) : Eigen::Vector3d(-ft / a.k);
+    a.delta_end = a.delta - h_ * a.n.dot(v_end);
+    a.s_end = bristle.s_W;
+    bristle.sliding = a.mode == Mode::kSlide;
+    bristle.slide_damping = a.slide_damping;
+  }
+}
+
+int SoftContacts::ActiveContacts() const {
+  int count = 0;
+  return static_cast<int>(active_.size());
+}
+
+Eigen::Vector3d SoftContacts::ForceOnBox(int box, int shape) const {
+  Eigen::Vector3d f = Eigen::Vector3d::Zero();
+  for (const Active& a : active_)
+    if (a.box == box && (shape < 0 || a.shape == shape)) f -= a.force;
+  return f;
+}
+
+double SoftContacts::MaxPenetration(int box, int shape) const {
+  double depth = 0;
+  for (const Active& a : active_)
+    if (a.box == box && (shape < 0 || a.shape == shape)) depth = std::max(depth, a.delta);
+  return depth;
+}
+
+double SoftContacts::ElasticEnergy() const {
+  double energy = 0;
+  for (const Active& a : active_)
+    energy += 0.5 * a.k * (a.delta_end * a.delta_end + a.s_end.squaredNorm());
+  return energy;
+}
+
+}  // namespace capsim::tether

@@ -1,0 +1,166 @@
+#pragma once
+// Soft (compliant) contacts of the tether links and the capsule with static boxes, solved inside
+// the tether's backward-Euler step in O(links): no solver rows.
+//
+// Why. Bullet's multibody contact rows each cost O(dofs) to build and to apply per iteration, so a
+// tether lying on the floor costs O(links^2) per step (about 1.3 ms at 40 links, issue 4). And the
+// rows see the bare mass matrix M, not the M + hH (+ the contacts' impedance) of the implicit
+// springs: a row's impulse is answered one step late by the stiff implicit terms, and that
+// explicit coupling blew up 40- and 80-link tethers (measured, issue 4). Here every contact is in
+// the same linear solve as the springs.
+//
+// Model. Each body carries contact points: spheres fixed in the body (tether links: P spheres of
+// the tether radius on the axis at x = ((j + 1/2) / P - 1/2) l, the half-link midpoints for P = 2;
+// a pill-shaped capsule: the two centres of its end hemispheres, radius = the shell radius), or the
+// two rims of a rounded cylinder (the flat-ended capsule shell: per rim the point of the rim circle
+// deepest toward the box, plus four fixed rim points when the axis is within 30 deg of the box
+// normal, each a sphere of the rounding radius). A sphere that penetrates a box by delta > 0 along
+// the box's outward normal n gets, at its deepest point p, the force of an isotropic spring-damper
+//   f = k (delta n - s) - c v_p,
+// with s the tangential "bristle" stretch: the integral of the contact point's tangential material
+// velocity since the contact began (stick), until the tangential part exceeds the Coulomb cone
+// mu f_n (mu = the smaller of the body's and the box's coefficient, as for Bullet's contacts here):
+// then the contact slides, its tangential force a damper -D_t v_t whose D_t makes it mu f_n at the
+// slip speed (iterated over the passes), and the bristle is reset to that force. A damper cannot
+// reverse the slip (a constant friction force can, and did: it pumped energy into 40-link tethers
+// when the passes ran out), so every mode is passive. Rolling moves the material point at the
+// contact by nothing, so it stretches no bristle: rolling is free, as for a rigid contact.
+// Backward Euler, linearized, like the joint springs (tether/joint_springs.h): at the end of the step
+// delta and s have moved by h v_p, so f(v+) = k (delta n - s) - D v_p+, D = c + h k (isotropic while
+// sticking; D n n^T + D_t (I - n n^T) and no bristle while sliding). With J_p = [-[r]x, I] the
+// point's Jacobian on its body's COM velocity, the body gets the Cartesian load
+//   inertia h J_p^T D J_p,  impulse h J_p^T (k (delta n - s) - D v_p,free)   (tether/articulated_solve.h),
+// solved together with the joint springs in one articulated-body pass. Contacts are found at the
+// start of the step, each in the mode it ended the last step in, and stay linear spring-dampers to
+// its end (no release within a step: passive, at the cost of a pull of at most k times the
+// separation reached within the step; releasing contacts whose linearized force turned to a pull
+// made whole chains of contacts flip, ran out of passes and pumped energy, issue 4). After a solve
+// each contact's end-of-step force is checked: a sticking force outside the cone mu max(f_n, 0)
+// makes it slide, a sliding contact whose damper would need more than the stick impedance sticks,
+// and a sliding one whose slip speed changed by more than 5 % gets its D_t again; any change
+// re-solves, at most kMaxPasses passes (each O(links)), the last one's modes being those solved.
+// A resting tether sinks by its weight per length / stiffness (0.49 N/m / 1e5 N/m^2 = 5 um at the
+// defaults) and does not creep while it sticks (the bristle holds it).
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <bullet/BulletDynamics/Featherstone/btMultiBody.h>
+
+#include "tether/articulated_solve.h"
+
+namespace capsim::tether {
+
+struct ContactBox {
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();  // box centre and axes
+  Eigen::Vector3d half_extents = Eigen::Vector3d::Ones();   // m
+  double friction = 0.3;                                    // Coulomb coefficient
+};
+
+// The contact points of one body (a multibody link, -1: the base) and their spring-damper.
+struct ContactShape {
+  enum class Kind { kSpheres, kRoundedCylinder };
+  int link = 0;
+  Kind kind = Kind::kSpheres;
+  // kSpheres: sphere centres in the body's COM frame. kRoundedCylinder: the two rim-circle centres.
+  std::vector<Eigen::Vector3d> centres_B;
+  double radius = 0;       // m: the spheres' radius (kRoundedCylinder: the rims' rounding)
+  Eigen::Vector3d axis_B = Eigen::Vector3d::UnitZ();  // kRoundedCylinder: the cylinder axis (unit)
+  double rim_radius = 0;   // kRoundedCylinder: radius of the rim circles, m
+  double stiffness = 0;    // k per contact point, N/m (normal and tangential)
+  double damping = 0;      // c per contact point, N s/m
+  double friction = 0.3;   // Coulomb coefficient of the body
+  // true: the contact force acts at the deepest point of the sphere's surface, so friction can
+  // roll the body (the capsule). false: on the sphere's centre (the tether axis): friction slides
+  // the tether but exerts no moment about its axis. A 6 mm tether dragged sideways at 0.4 m/s would
+  // roll at v / r ~ 130 rad/s about its axis, whose moment of inertia is ~2e-9 kg m^2, and such spin
+  // through bent spherical joints is where explicit position integration gains energy (a 40-link
+  // tether blew up that way, issue 4); a real tether's roll is held by its own torsion and drag.
+  bool rolls = true;
+};
+
+// The tether's links as contact shapes: P spheres per link (stiffness and damping given per metre
+// of tether, shared among the link's P points).
+std::vector<ContactShape> TetherLinkShapes(const std::vector<int>& links, double link_length,
+                                           double radius, double friction,
+                                           double stiffness_per_length, double damping_per_length,
+                                           int points_per_link = 2);
+
+// Signed distance from a sphere to a box (negative: penetration), the box's outward normal at the
+// sphere's deepest point and that point projected onto the box surface. Exact for a sphere whose
+// centre is outside; inside, the nearest face.
+struct SphereBoxDistance {
+  double distance = 0;                             // m
+  Eigen::Vector3d normal_W = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d surface_point_W = Eigen::Vector3d::Zero();
+};
+SphereBoxDistance DistanceSphereBox(const ContactBox& box, const Eigen::Vector3d& centre_W, double radius);
+
+// Spatial velocity (omega, v of the COM, world axes) of every body of `body`, index link + 1
+// (0 = the base), from its current velocity vector.
+void BodyVelocities(const btMultiBody& body, std::vector<Eigen::Matrix<double, 6, 1>>* out);
+
+class SoftContacts {
+ public:
+  static constexpr int kMaxPasses = 4;
+
+  SoftContacts(std::vector<ContactShape> shapes, std::vector<ContactBox> boxes);
+
+  // Start of a step h (positions cached by forwardKinematics, velocities = v_free): finds the
+  // contacts, all sticking.
+  void Begin(const btMultiBody& body, double h);
+  // The loads of the current contact modes, added into loads (size links + 1, index link + 1).
+  void AddLoads(std::vector<BodyLoad>* loads) const;
+  // After a solve: each contact's end-of-step force from the solver's body deltas; changes modes
+  // (slide, stick) where the force says so. True if anything changed (solve again).
+  bool Update(const ArticulatedSolver& solver);
+  // After the last solve: the end-of-step forces and the bristles for the next step.
+  void Commit(const ArticulatedSolver& solver);
+
+  // Reporting, as of the last Commit. shape < 0: every shape.
+  int ActiveContacts() const;                                 // contacts that carried a force
+  Eigen::Vector3d ForceOnBox(int box, int shape = -1) const;  // N, exerted by the bodies on box
+  double MaxPenetration(int box, int shape = -1) const;       // m, deepest point into box (0: none)
+  double ElasticEnergy() const;  // J, 1/2 k (delta^2 + |s|^2) summed, at the end of the last step
+  int passes() const { return passes_; }                      // solves of the last step
+  const std::vector<ContactBox>& boxes() const { return boxes_; }
+  const std::vector<ContactShape>& shapes() const { return shapes_; }
+
+ private:
+  enum class Mode { kStick, kSlide };
+  struct Active {
+    int key = 0;          // into bristles_
+    int shape = 0;
+    int link = 0;         // multibody link
+    int box = 0;
+    Mode mode = Mode::kStick;
+    Eigen::Vector3d n, r, s, v_free;  // normal, p - COM, bristle, point velocity (W)
+    double delta = 0, k = 0, c = 0, mu = 0;
+    double slide_damping = 0;  // tangential damper while sliding, N s/m (gives mu f_n)
+    Eigen::Vector3d force = Eigen::Vector3d::Zero();        // on the body, end of step (last Update)
+    double delta_end = 0;                                   // the spring's state at the end of the
+    Eigen::Vector3d s_end = Eigen::Vector3d::Zero();        // step (Commit), for the energy
+  };
+  struct Bristle {
+    bool touching = false;
+    Eigen::Vector3d s_W = Eigen::Vector3d::Zero();
+    bool sliding = false;      // the mode it ended the last step in
+    double slide_damping = 0;  // and its damper, N s/m
+  };
+  void Candidates(const ContactShape& shape, const Eigen::Isometry3d& X_WB, const ContactBox& box,
+                  std::vector<Eigen::Vector3d>* centres_W) const;
+  static int CandidateCount(const ContactShape& shape);
+  Eigen::Matrix3d Impedance(const Active& a) const;  // D of the current mode
+  Eigen::Vector3d EndForce(const Active& c, const ArticulatedSolver& solver, Eigen::Vector3d* v_end) const;
+
+  std::vector<ContactShape> shapes_;
+  std::vector<ContactBox> boxes_;
+  std::vector<int> key_offset_;  // per shape, into bristles_
+  double h_ = 0;
+  std::vector<Bristle> bristles_;  // per (shape, candidate point, box)
+  std::vector<Active> active_;
+  std::vector<Eigen::Matrix<double, 6, 1>> velocities_;  // scratch, per body
+  std::vector<Eigen::Vector3d> centres_;                 // scratch
+  int passes_ = 0;
+};
+
+}  // namespace capsim::tether

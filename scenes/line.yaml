@@ -47,10 +47,6 @@ capsule:
   magnet_offset: [0, 0, 0]
   magnet: {radius: 0.00555625, length: 0.0111125, remanence: 1.48}   # K&J D77-N52
   friction: 0.3
-  # rolling resistance, m (c_rr = 0.01 for the 10 mm radius): without it the flat shell rocks about
-  # its own axis on the plate (tests/sim/capsule_rolling_test.cc); 1e-4 stops a 4 mm side step's
-  # rocking within ~0.1 mm of the new equilibrium
-  rolling_friction: 1.0e-4
   initial: {position: [0.2, 0.0, 0.020], rpy: [0.0, 1.5707963267948966, 0.0]}   # Cz = +x
   mesh: ../urdf/meshes/capsule.obj
   mesh_scale: [0.001, 0.001, 0.001]
@@ -66,7 +62,10 @@ tether:
   mass: 0.020                 # about 1200 kg/m^3 over the 6 mm section
   bending_stiffness: 1.0e-4   # EI, N m^2 (soft silicone tube with wires)
   torsional_stiffness: 6.7e-5 # GJ, N m^2 = EI / (1 + nu), nu ~ 0.5
-  damping: 1.0e-5             # N m^2 s: c = damping / l, c / k = 0.1 s per joint
+  # N m^2 s: c = damping / l, c / k = 1 s per joint. 1e-4, not 1e-5: at 1e-5 and 2e-5 (and one of
+  # four trials at 5e-5) the tether's free root link whipped up and blew up within 0.1-2 s after it
+  # fell onto the floor, in both contact models (issue 4); at 1e-4 every trial ran
+  damping: 1.0e-4
   friction: 0.3
   anchor: {position: [-0.411, 0.0, 0.020], rpy: [0.0, 0.0, 0.0]}
   anchor_fixed: false
@@ -96,8 +95,11 @@ barriers:
 physics:
   dt: 0.001
   gravity: [0, 0, -9.81]
-  # 10, not 50: the full sine with seed 1 tracked the same (lateral 2.847 +- 1.758 mm, max 9.51,
-  # heading max 0.193 rad, against 2.847 +- 1.812, 7.86, 0.193 at 50) in 0.55x the wall time
+  # the tether and capsule touch the floor and plate through soft contacts solved with the tether's
+  # springs, O(links): the 4-trial sine ran 11x faster than real time with them, ~1x with Bullet's
+  # contact rows, and tracked as well (issue 4)
+  contact: soft
+  # Bullet's solver is left with nothing to solve with soft contacts; 10 for `--set physics.contact=bullet`
   solver_iterations: 10
 
 magnetics:

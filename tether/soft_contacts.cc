@@ -95,6 +95,7 @@ std::vector<ContactShape> TetherLinkShapes(const std::vector<int>& links, double
     shape.damping = damping_per_length * link_length / P;
     shape.friction = friction;
     shape.rolls = false;
+    shape.axis_B = Eigen::Vector3d::UnitX();  // the link axis (tether_builder.h)
     shapes.push_back(shape);
   }
   return shapes;
@@ -166,18 +167,25 @@ void SoftContacts::Begin(const btMultiBody& body, double h) {
         const int key = key_offset_[si] + j * nb + b;
         const SphereBoxDistance d = DistanceSphereBox(boxes_[b], centres_[j], shape.radius);
         Bristle& bristle = bristles_[key];
-        if (!(d.distance < 0)) {
+        // touching, or (speculative) closing the gap within this step at the unconstrained speed
+        const Eigen::Vector3d r = (shape.rolls ? d.surface_point_W : centres_[j]) - X_WB.translation();
+        const Eigen::Vector3d v_p = v_W + w_W.cross(r);
+        if (!(d.distance < 0) && !(d.distance < -h * d.normal_W.dot(v_p))) {
           bristle.touching = false;
           continue;
         }
         Active a;
+        a.speculative = d.distance >= 0;
         a.key = key;
         a.shape = static_cast<int>(si);
         a.link = link;
         a.box = b;
         a.n = d.normal_W;
-        a.r = (shape.rolls ? d.surface_point_W : centres_[j]) - X_WB.translation();
-        a.v_free = v_W + w_W.cross(a.r);
+        a.r = r;
+        a.v_free = v_p;
+        a.roll_axis = shape.rolls ? Eigen::Vector3d::Zero() : Eigen::Vector3d(X_WB.linear() * shape.axis_B);
+        a.radius = shape.radius;
+        a.w_free = w_W;
         a.delta = -d.distance;
         a.k = shape.stiffness;
         a.c = shape.damping;
@@ -201,6 +209,7 @@ void SoftContacts::Begin(const btMultiBody& body, double h) {
 
 void SoftContacts::AddLoads(std::vector<BodyLoad>* loads) const {
   for (const Active& a : active_) {
+    if (a.mode == Mode::kOff) continue;
     const Eigen::Matrix3d Dm = Impedance(a);
     Eigen::Vector3d f0 = a.k * a.delta * a.n - Dm * a.v_free;
     if (a.mode == Mode::kStick) f0 -= a.k * a.s;
@@ -209,6 +218,14 @@ void SoftContacts::AddLoads(std::vector<BodyLoad>* loads) const {
     load.active = true;
     load.inertia += h_ * J.transpose() * Dm * J;
     load.force += h_ * J.transpose() * f0;  // an impulse, as the springs' h tau
+    if (!a.roll_axis.isZero()) {
+      // a body that does not roll (its contact force acts on its axis) still has its roll about
+      // that axis damped by the contact: the tangential impedance at the surface, D_t r^2
+      const double c_roll = (a.mode == Mode::kStick ? a.c + h_ * a.k : a.slide_damping) * a.radius * a.radius;
+      const Eigen::Matrix3d A = c_roll * a.roll_axis * a.roll_axis.transpose();
+      load.inertia.topLeftCorner<3, 3>() += h_ * A;
+      load.force.head<3>() -= h_ * A * a.w_free;
+    }
   }
 }
 
@@ -234,8 +251,16 @@ bool SoftContacts::Update(const ArticulatedSolver& solver) {
   if (++passes_ >= kMaxPasses) return false;
   bool changed = false;
   for (Active& a : active_) {
+    if (a.mode == Mode::kOff) continue;
     Eigen::Vector3d v_end;
     a.force = EndForce(a, solver, &v_end);
+    if (a.speculative && !(a.force.dot(a.n) > 0)) {
+      // a speculative contact that does not push by the end of the step never touched
+      a.mode = Mode::kOff;
+      a.force.setZero();
+      changed = true;
+      continue;
+    }
     // no release within the step: a contact found at its start stays a linear spring-damper to its
     // end (passive; it may pull by at most k times the separation reached within the step). A
     // contact that pulls carries no friction.
@@ -270,6 +295,13 @@ bool SoftContacts::Update(const ArticulatedSolver& solver) {
 void SoftContacts::Commit(const ArticulatedSolver& solver) {
   for (Active& a : active_) {
     Bristle& bristle = bristles_[a.key];
+    if (a.mode == Mode::kOff) {
+      bristle.touching = false;
+      a.force.setZero();
+      a.delta_end = 0;
+      a.s_end.setZero();
+      continue;
+    }
     Eigen::Vector3d v_end;
     a.force = EndForce(a, solver, &v_end);
     const Eigen::Vector3d vt = v_end - a.n * a.n.dot(v_end);
@@ -286,7 +318,8 @@ void SoftContacts::Commit(const ArticulatedSolver& solver) {
 
 int SoftContacts::ActiveContacts() const {
   int count = 0;
-  return static_cast<int>(active_.size());
+  for (const Active& a : active_) count += a.mode != Mode::kOff;
+  return count;
 }
 
 Eigen::Vector3d SoftContacts::ForceOnBox(int box, int shape) const {
@@ -299,7 +332,7 @@ Eigen::Vector3d SoftContacts::ForceOnBox(int box, int shape) const {
 double SoftContacts::MaxPenetration(int box, int shape) const {
   double depth = 0;
   for (const Active& a : active_)
-    if (a.box == box && (shape < 0 || a.shape == shape)) depth = std::max(depth, a.delta);
+    if (a.box == box && (shape < 0 || a.shape == shape) && a.mode != Mode::kOff) depth = std::max(depth, a.delta);
   return depth;
 }
 

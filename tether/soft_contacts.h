@@ -126,7 +126,7 @@ class SoftContacts {
   const std::vector<ContactShape>& shapes() const { return shapes_; }
 
  private:
-  enum class Mode { kStick, kSlide };
+  enum class Mode { kStick, kSlide, kOff };  // kOff: a speculative contact that did not touch
   struct Active {
     int key = 0;          // into bristles_
     int shape = 0;
@@ -134,7 +134,10 @@ class SoftContacts {
     int box = 0;
     Mode mode = Mode::kStick;
     Eigen::Vector3d n, r, s, v_free;  // normal, p - COM, bristle, point velocity (W)
-    double delta = 0, k = 0, c = 0, mu = 0;
+    double delta = 0, k = 0, c = 0, mu = 0;  // delta < 0: a gap (speculative)
+    bool speculative = false;
+    Eigen::Vector3d roll_axis, w_free;  // non-rolling bodies: the axis (W) and the body's omega
+    double radius = 0;
     double slide_damping = 0;  // tangential damper while sliding, N s/m (gives mu f_n)
     Eigen::Vector3d force = Eigen::Vector3d::Zero();        // on the body, end of step (last Update)
     double delta_end = 0;                                   // the spring's state at the end of the

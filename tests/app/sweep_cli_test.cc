@@ -197,9 +197,10 @@ TEST(SweepCli, KilledAndResumedEqualsUninterrupted) {
 TEST(SweepCli, FailingRunIsRecordedAndTheSweepGoesOn) {
   const std::string a = Temp("fail");
   // A value the loader accepts but whose run stops: a near-massless capsule under the EPM's pull
-  // reaches the world's blow-up speed within the first steps.
+  // reaches the world's blow-up speed within the first steps with Bullet's contact rows (the soft
+  // contacts of the scene hold even that).
   const RunResult r = Capsim({"sweep", Drag(), "--out", a, "--set", "run.duration=0.1", "--set",
-                              "capsule.mass=0.012,1e-7", "--jobs", "2"});
+                              "physics.contact=bullet", "--set", "capsule.mass=0.012,1e-7", "--jobs", "2"});
   // every run made and recorded, then exit 1: not all ok
   ASSERT_EQ(r.exit_code, 1) << r.err;
   EXPECT_THAT(r.err, HasSubstr("1 of 2 runs not ok"));

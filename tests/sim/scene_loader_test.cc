@@ -443,7 +443,7 @@ TEST(SceneBadInput, UnknownKeyNamesLineAndSuggestsTheNearestKey) {
   // a key far from every known one lists them instead
   EXPECT_THAT(LoadError(MinimalArm() + "physics:\n  color: red\n"),
               ContainsRegex(At("bad\\.yaml", 5, "physics\\.color") +
-                            "unknown key \\(expected one of: dt, gravity, solver_iterations\\)"));
+                            "unknown key \\(expected one of: dt, gravity, solver_iterations, contact\\)"));
   // nested maps too
   EXPECT_THAT(LoadError(MinimalArm() + "capsule:\n  magnet: {radius: 0.005, remanance: 1.4}\n"),
               ContainsRegex(At("bad\\.yaml", 5, "capsule\\.magnet\\.remanance") +
@@ -502,6 +502,12 @@ TEST(SceneBadInput, OutOfRangeValuesAreRejected) {
               ContainsRegex(At("bad\\.yaml", 5, "epm\\.remanence") + "expected a finite number in \\(0, 2\\]"));
   EXPECT_THAT(LoadError(MinimalArm() + "barriers:\n  - {name: p, size: [1, 0, 1]}\n"),
               ContainsRegex(At("bad\\.yaml", 5, "barriers\\[0\\]\\.size\\[1\\]") + "expected a finite number in \\(0, 100\\]"));
+  EXPECT_THAT(LoadError(MinimalArm() + "physics:\n  contact: rigid\n"),
+              ContainsRegex(At("bad\\.yaml", 5, "physics\\.contact") + "expected soft or bullet, got 'rigid'"));
+  EXPECT_THAT(LoadError(MinimalArm() + "tether:\n  contact_stiffness: 0\n"),
+              ContainsRegex(At("bad\\.yaml", 5, "tether\\.contact_stiffness") + "expected"));
+  EXPECT_THAT(LoadError(MinimalArm() + "capsule:\n  contact_damping: -1\n"),
+              ContainsRegex(At("bad\\.yaml", 5, "capsule\\.contact_damping") + "expected"));
   EXPECT_THAT(LoadError(MinimalArm() + "capsule:\n  rolling_friction: -1e-4\n"),
               ContainsRegex(At("bad\\.yaml", 5, "capsule\\.rolling_friction") + "expected a finite number in \\[0, 0\\.01\\]"));
   EXPECT_THAT(LoadError(MinimalArm() + "capsule:\n  spinning_friction: 0.5\n"),

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "magnetics/cylinder_field.h"
+#include "sim/scene_error.h"
 #include "sim/world.h"
 #include "tests/sim/pressed_capsule_scene.h"
 
@@ -103,8 +104,11 @@ using test_scenes::PressedCapsuleScene;
 // (~6 periods: m <a> ~ m dv / T ~ 1e-3 N). 1 % of |f| (~2.5 N) is the bound; the heading
 // follows the local field within 0.01 rad (the tether's joint stiffness 2e-5 N m/rad against
 // m |B| ~ 0.1 N m/rad leaves ~1e-4 rad).
-TEST(World, CapsuleUnderFixedEpmSettlesAgainstBarrierInForceBalance) {
-  const Scene scene = PressedCapsuleScene();
+// The same holds with the soft contacts (physics.contact: soft, tether/soft_contacts.h), whose
+// forces are the springs' at the end of each step.
+void ExpectCapsuleSettlesInForceBalance(bool soft_contact) {
+  Scene scene = PressedCapsuleScene();
+  scene.physics.soft_contact = soft_contact;
   World world(scene, nullptr);
   world.SetEpmPose(EpmAbove());
   const Eigen::Vector3d weight = scene.capsule.mass * scene.physics.gravity;
@@ -133,17 +137,46 @@ TEST(World, CapsuleUnderFixedEpmSettlesAgainstBarrierInForceBalance) {
   EXPECT_LT(angle, 0.01);
 }
 
-// Same scene twice: bit-identical final state (contacts, warm starting and all).
+TEST(World, CapsuleUnderFixedEpmSettlesAgainstBarrierInForceBalance) {
+  ExpectCapsuleSettlesInForceBalance(false);
+}
+
+TEST(World, CapsuleUnderFixedEpmSettlesAgainstBarrierInForceBalanceWithSoftContacts) {
+  ExpectCapsuleSettlesInForceBalance(true);
+}
+
+// Same scene twice: bit-identical final state (contacts, warm starting and all), with either
+// contact model.
 TEST(World, SameSceneGivesBitIdenticalState) {
-  std::uint64_t hashes[2];
-  for (std::uint64_t& h : hashes) {
-    World world(PressedCapsuleScene(), nullptr);
-    world.SetEpmPose(EpmAbove());
-    for (int i = 0; i < 1000; ++i) ASSERT_TRUE(world.Step().ok());
-    h = world.StateHash();
+  for (bool soft : {false, true}) {
+    std::uint64_t hashes[2];
+    for (std::uint64_t& h : hashes) {
+      Scene scene = PressedCapsuleScene();
+      scene.physics.soft_contact = soft;
+      World world(scene, nullptr);
+      world.SetEpmPose(EpmAbove());
+      for (int i = 0; i < 1000; ++i) ASSERT_TRUE(world.Step().ok());
+      h = world.StateHash();
+    }
+    std::printf("%s contacts: state hash after 1000 steps: %016llx\n", soft ? "soft" : "bullet",
+                static_cast<unsigned long long>(hashes[0]));
+    EXPECT_EQ(hashes[0], hashes[1]);
   }
-  std::printf("state hash after 1000 steps: %016llx\n", static_cast<unsigned long long>(hashes[0]));
-  EXPECT_EQ(hashes[0], hashes[1]);
+}
+
+// Rolling resistance is a Bullet contact row; the soft contacts have none, so a scene that asks for
+// it with them is rejected, naming the keys, instead of silently ignoring them.
+TEST(World, RollingResistanceWithSoftContactsIsRejected) {
+  Scene scene = PressedCapsuleScene();
+  scene.physics.soft_contact = true;
+  scene.capsule.rolling_resistance_given = true;
+  try {
+    World world(scene, nullptr);
+    FAIL() << "expected a SceneError";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("capsule.rolling_friction"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("physics.contact: bullet"), std::string::npos) << e.what();
+  }
 }
 
 // The checks stop a run that leaves the world and name the step and the body.

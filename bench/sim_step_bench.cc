@@ -7,6 +7,8 @@
 // the start of the drag). Medians:
 //   sim_step_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // Extra scene overrides for experiments (solver settings, dt ...): CAPSIM_BENCH_SET="k=v;k=v".
+// The drag scene uses Bullet's contact rows; the soft contacts of the line and sine scenes (with
+// their tether damping): CAPSIM_BENCH_SET="physics.contact=soft;tether.damping=1e-4".
 #include <cstdlib>
 #include <memory>
 #include <string>

@@ -93,10 +93,11 @@ struct PhysicsSpec {
   Eigen::Vector3d gravity{0, 0, -9.81};  // m/s^2
   int solver_iterations = 50;
   // How the tether links and the capsule touch the floor and barriers. bullet (default): Bullet's
-  // multibody contact rows, O(links^2) per step. soft (experimental): compliant contacts solved
-  // with the implicit joint springs in one O(links) pass (tether/soft_contacts.h), 3-15x faster,
-  // but long tethers sliding over the floor still blow up with it (issue 4). Key
-  // `contact: bullet | soft`.
+  // multibody contact rows, O(links^2) per step. soft: compliant contacts solved with the implicit
+  // joint springs in one O(links) pass (tether/soft_contacts.h), 9-17x faster per step at 20-40
+  // links (the line and sine scenes use it); a pill-shaped capsule dragged along a plate rolls
+  // back against the pull with it, and tethers with little joint damping (1e-5) blow up after
+  // falling onto the floor (issue 4). Key `contact: bullet | soft`.
   bool soft_contact = false;
 };
 

@@ -24,17 +24,23 @@
 // slip speed (iterated over the passes), and the bristle is reset to that force. A damper cannot
 // reverse the slip (a constant friction force can, and did: it pumped energy into 40-link tethers
 // when the passes ran out), so every mode is passive. Rolling moves the material point at the
-// contact by nothing, so it stretches no bristle: rolling is free, as for a rigid contact.
+// contact by nothing, so it stretches no bristle: rolling is free, as for a rigid contact. Tether
+// links do not roll (ContactShape::rolls): their contact force acts on the axis, and their roll
+// about it is damped by the contact's tangential impedance at the surface, D r^2 (an angular load).
 // Backward Euler, linearized, like the joint springs (tether/joint_springs.h): at the end of the step
 // delta and s have moved by h v_p, so f(v+) = k (delta n - s) - D v_p+, D = c + h k (isotropic while
 // sticking; D n n^T + D_t (I - n n^T) and no bristle while sliding). With J_p = [-[r]x, I] the
 // point's Jacobian on its body's COM velocity, the body gets the Cartesian load
 //   inertia h J_p^T D J_p,  impulse h J_p^T (k (delta n - s) - D v_p,free)   (tether/articulated_solve.h),
 // solved together with the joint springs in one articulated-body pass. Contacts are found at the
-// start of the step, each in the mode it ended the last step in, and stay linear spring-dampers to
-// its end (no release within a step: passive, at the cost of a pull of at most k times the
-// separation reached within the step; releasing contacts whose linearized force turned to a pull
-// made whole chains of contacts flip, ran out of passes and pumped energy, issue 4). After a solve
+// start of the step, each in the mode it ended the last step in: touching (delta > 0), or
+// speculative, a gap the point closes within the step at its unconstrained speed (delta < 0: the
+// spring then acts from the moment of touch, instead of starting a step late with up to h v of
+// penetration and 1/2 k (h v)^2 of energy from nothing). A touching contact stays a linear
+// spring-damper to the end of the step (no release within a step: passive, at the cost of a pull
+// of at most k times the separation reached within the step; releasing contacts whose linearized
+// force turned to a pull made whole chains of contacts flip, ran out of passes and pumped energy,
+// issue 4); a speculative one that does not push at the end of the step is dropped. After a solve
 // each contact's end-of-step force is checked: a sticking force outside the cone mu max(f_n, 0)
 // makes it slide, a sliding contact whose damper would need more than the stick impedance sticks,
 // and a sliding one whose slip speed changed by more than 5 % gets its D_t again; any change

@@ -3,13 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 namespace capsim::tether {
 namespace {
-
-using Mat36 = Eigen::Matrix<double, 3, 6>;
 
 Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
   Eigen::Matrix3d S;
@@ -25,14 +21,6 @@ Eigen::Matrix3d Rotation(const btTransform& T) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) R(i, j) = B[i][j];
   return R;
-}
-
-// v_p = v + omega x r = J_p (omega, v), J_p = [-[r]x, I].
-Mat36 PointJacobian(const Eigen::Vector3d& r) {
-  Mat36 J;
-  J.leftCols<3>() = -Skew(r);
-  J.rightCols<3>().setIdentity();
-  return J;
 }
 
 }  // namespace
@@ -114,6 +102,12 @@ SoftContacts::SoftContacts(std::vector<ContactShape> shapes, std::vector<Contact
     keys += CandidateCount(shape) * static_cast<int>(boxes_.size());
   }
   bristles_.assign(keys, Bristle{});
+  for (const ContactShape& shape : shapes_) {
+    double reach = 0;  // farthest point of any contact sphere from the COM
+    for (const Eigen::Vector3d& c : shape.centres_B) reach = std::max(reach, c.norm() + shape.rim_radius);
+    shape_reach_.push_back(reach + shape.radius);
+  }
+  for (const ContactBox& box : boxes_) box_reach_.push_back(box.half_extents.norm());
 }
 
 void SoftContacts::Candidates(const ContactShape& shape, const Eigen::Isometry3d& X_WB,
@@ -162,6 +156,13 @@ void SoftContacts::Begin(const btMultiBody& body, double h) {
     const Eigen::Vector3d v_W = velocities_[link + 1].tail<3>();
     const int count = CandidateCount(shape);
     for (int b = 0; b < nb; ++b) {
+      // cull: the body's bounding sphere (about its COM, grown by what it can travel this step)
+      // misses the box's bounding sphere
+      const double reach = shape_reach_[si] + h * (v_W.norm() + w_W.norm() * shape_reach_[si]);
+      if ((boxes_[b].X_WB.translation() - X_WB.translation()).norm() > reach + box_reach_[b]) {
+        for (int j = 0; j < count; ++j) bristles_[key_offset_[si] + j * nb + b].touching = false;
+        continue;
+      }
       Candidates(shape, X_WB, boxes_[b], &centres_);
       for (int j = 0; j < count; ++j) {
         const int key = key_offset_[si] + j * nb + b;
@@ -213,18 +214,25 @@ void SoftContacts::AddLoads(std::vector<BodyLoad>* loads) const {
     const Eigen::Matrix3d Dm = Impedance(a);
     Eigen::Vector3d f0 = a.k * a.delta * a.n - Dm * a.v_free;
     if (a.mode == Mode::kStick) f0 -= a.k * a.s;
-    const Mat36 J = PointJacobian(a.r);
+    // J = [A, I] with A = -[r]x: J^T Dm J = [A^T Dm A, A^T Dm; Dm A, Dm] (Dm symmetric), J^T f =
+    // (r x f, f), in 3x3 blocks (a third of the dense 6x3 products' work)
+    const Eigen::Matrix3d A = -Skew(a.r);
+    const Eigen::Matrix3d DA = Dm * A;
     BodyLoad& load = (*loads)[a.link + 1];
     load.active = true;
-    load.inertia += h_ * J.transpose() * Dm * J;
-    load.force += h_ * J.transpose() * f0;  // an impulse, as the springs' h tau
+    load.inertia.topLeftCorner<3, 3>() += h_ * A.transpose() * DA;
+    load.inertia.topRightCorner<3, 3>() += h_ * DA.transpose();
+    load.inertia.bottomLeftCorner<3, 3>() += h_ * DA;
+    load.inertia.bottomRightCorner<3, 3>() += h_ * Dm;
+    load.force.head<3>() += h_ * a.r.cross(f0);  // an impulse, as the springs' h tau
+    load.force.tail<3>() += h_ * f0;
     if (!a.roll_axis.isZero()) {
       // a body that does not roll (its contact force acts on its axis) still has its roll about
       // that axis damped by the contact: the tangential impedance at the surface, D_t r^2
       const double c_roll = (a.mode == Mode::kStick ? a.c + h_ * a.k : a.slide_damping) * a.radius * a.radius;
-      const Eigen::Matrix3d A = c_roll * a.roll_axis * a.roll_axis.transpose();
-      load.inertia.topLeftCorner<3, 3>() += h_ * A;
-      load.force.head<3>() -= h_ * A * a.w_free;
+      const Eigen::Matrix3d C = c_roll * a.roll_axis * a.roll_axis.transpose();
+      load.inertia.topLeftCorner<3, 3>() += h_ * C;
+      load.force.head<3>() -= h_ * C * a.w_free;
     }
   }
 }
@@ -239,7 +247,8 @@ Eigen::Matrix3d SoftContacts::Impedance(const Active& a) const {
 
 Eigen::Vector3d SoftContacts::EndForce(const Active& a, const ArticulatedSolver& solver,
                                        Eigen::Vector3d* v_end) const {
-  *v_end = a.v_free + PointJacobian(a.r) * solver.BodyDelta(a.link);
+  const Eigen::Matrix<double, 6, 1>& dv = solver.BodyDelta(a.link);  // (omega, v) of the COM
+  *v_end = a.v_free + dv.tail<3>() + dv.head<3>().cross(a.r);
   Eigen::Vector3d f = a.k * a.delta * a.n - Impedance(a) * *v_end;
   if (a.mode == Mode::kStick) f -= a.k * a.s;
   return f;

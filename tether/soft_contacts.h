@@ -164,6 +164,7 @@ class SoftContacts {
   std::vector<ContactShape> shapes_;
   std::vector<ContactBox> boxes_;
   std::vector<int> key_offset_;  // per shape, into bristles_
+  std::vector<double> shape_reach_, box_reach_;  // bounding-sphere radii about COM / box centre, m
   double h_ = 0;
   std::vector<Bristle> bristles_;  // per (shape, candidate point, box)
   std::vector<Active> active_;

@@ -6,32 +6,13 @@
 //                or a_0 = 0 (fixed base);
 //   root to tip: a' = X a_parent, qdd = D^-1 (u - U^T a'), a = a' + S qdd.
 #include "tether/articulated_solve.h"
+#include "tether/spatial_math.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>  // cross
 #include <Eigen/LU>  // 3x3 inverse
 
 namespace capsim::tether {
-namespace {
-
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
-
-Eigen::Matrix3d Rotation(const btTransform& T) {
-  Eigen::Matrix3d R;
-  const btMatrix3x3& B = T.getBasis();
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) R(i, j) = B[i][j];
-  return R;
-}
-
-Eigen::Vector3d Vec(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
-
-}  // namespace
-
 void ArticulatedSolver::Solve(const btMultiBody& body, const std::vector<Eigen::Matrix3d>& armature,
                               const double* tau, double* x, const std::vector<BodyLoad>* loads) {
   const int n = body.getNumLinks();
@@ -40,11 +21,11 @@ void ArticulatedSolver::Solve(const btMultiBody& body, const std::vector<Eigen::
 
   // base: inertia about its COM in world axes
   const btTransform X_WB = body.getBaseWorldTransform();
-  const Eigen::Vector3d p_base = Vec(X_WB.getOrigin());
+  const Eigen::Vector3d p_base = ToEigenVector(X_WB.getOrigin());
   {
-    const Eigen::Matrix3d R = Rotation(X_WB);
+    const Eigen::Matrix3d R = ToEigenRotation(X_WB);
     base_.IA.setZero();
-    base_.IA.topLeftCorner<3, 3>() = R * Vec(body.getBaseInertia()).asDiagonal() * R.transpose();
+    base_.IA.topLeftCorner<3, 3>() = R * ToEigenVector(body.getBaseInertia()).asDiagonal() * R.transpose();
     base_.IA.bottomRightCorner<3, 3>() = body.getBaseMass() * Eigen::Matrix3d::Identity();
     base_.pA.setZero();
     if (!fixed)
@@ -63,20 +44,20 @@ void ArticulatedSolver::Solve(const btMultiBody& body, const std::vector<Eigen::
   for (int i = 0; i < n; ++i) {
     const btMultibodyLink& link = body.getLink(i);
     LinkScratch& s = links_[i];
-    const Eigen::Matrix3d R = Rotation(link.m_cachedWorldTransform);
-    const Eigen::Vector3d p = Vec(link.m_cachedWorldTransform.getOrigin());
+    const Eigen::Matrix3d R = ToEigenRotation(link.m_cachedWorldTransform);
+    const Eigen::Vector3d p = ToEigenVector(link.m_cachedWorldTransform.getOrigin());
     const Eigen::Vector3d p_parent =
-        link.m_parent < 0 ? p_base : Vec(body.getLink(link.m_parent).m_cachedWorldTransform.getOrigin());
+        link.m_parent < 0 ? p_base : ToEigenVector(body.getLink(link.m_parent).m_cachedWorldTransform.getOrigin());
     s.r = p - p_parent;
     s.IA.setZero();
-    s.IA.topLeftCorner<3, 3>() = R * Vec(link.m_inertiaLocal).asDiagonal() * R.transpose();
+    s.IA.topLeftCorner<3, 3>() = R * ToEigenVector(link.m_inertiaLocal).asDiagonal() * R.transpose();
     s.IA.bottomRightCorner<3, 3>() = link.m_mass * Eigen::Matrix3d::Identity();
     s.pA.setZero();
     add_load(s, i + 1);
     s.S.setZero();
     for (int k = 0; k < link.m_dofCount; ++k) {
-      s.S.col(k).head<3>() = R * Vec(link.m_axes[k].m_topVec);
-      s.S.col(k).tail<3>() = R * Vec(link.m_axes[k].m_bottomVec);
+      s.S.col(k).head<3>() = R * ToEigenVector(link.m_axes[k].m_topVec);
+      s.S.col(k).tail<3>() = R * ToEigenVector(link.m_axes[k].m_bottomVec);
     }
   }
 

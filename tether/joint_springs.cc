@@ -1,24 +1,13 @@
 // Elastic spherical joints: implicit soft rows or explicit torques. Derivation in joint_springs.h.
 #include "tether/joint_springs.h"
+#include "tether/spatial_math.h"
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 
 #include <bullet/BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
 namespace capsim::tether {
-namespace {
-
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
-
-}  // namespace
-
 Eigen::Vector3d JointRotationVector(const btScalar* q) {
   double x = q[0], y = q[1], z = q[2], w = q[3];
   if (w < 0) {  // same rotation, shortest angle

@@ -1,30 +1,11 @@
 // Soft tether contacts solved in the backward-Euler articulated pass (model in soft_contacts.h).
 #include "tether/soft_contacts.h"
+#include "tether/spatial_math.h"
 
 #include <algorithm>
 #include <cmath>
 
 namespace capsim::tether {
-namespace {
-
-Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
-
-Eigen::Vector3d Vec(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
-
-Eigen::Matrix3d Rotation(const btTransform& T) {
-  Eigen::Matrix3d R;
-  const btMatrix3x3& B = T.getBasis();
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) R(i, j) = B[i][j];
-  return R;
-}
-
-}  // namespace
-
 SphereBoxDistance DistanceSphereBox(const ContactBox& box, const Eigen::Vector3d& centre_W, double radius) {
   const Eigen::Vector3d p_B = box.X_WB.inverse() * centre_W;
   const Eigen::Vector3d& h = box.half_extents;
@@ -60,9 +41,9 @@ void BodyVelocities(const btMultiBody& body, std::vector<Eigen::Matrix<double, 6
   out->resize(n + 1);
   for (int i = 0; i <= n; ++i) {
     const btTransform& T = i == 0 ? body.getBaseWorldTransform() : body.getLink(i - 1).m_cachedWorldTransform;
-    const Eigen::Matrix3d R = Rotation(T);
-    (*out)[i].head<3>() = R * Vec(omega[i]);
-    (*out)[i].tail<3>() = R * Vec(vel[i]);
+    const Eigen::Matrix3d R = ToEigenRotation(T);
+    (*out)[i].head<3>() = R * ToEigenVector(omega[i]);
+    (*out)[i].tail<3>() = R * ToEigenVector(vel[i]);
   }
 }
 
@@ -150,8 +131,8 @@ void SoftContacts::Begin(const btMultiBody& body, double h) {
     const int link = shape.link;
     const btTransform& T = link < 0 ? body.getBaseWorldTransform() : body.getLink(link).m_cachedWorldTransform;
     Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
-    X_WB.linear() = Rotation(T);
-    X_WB.translation() = Vec(T.getOrigin());
+    X_WB.linear() = ToEigenRotation(T);
+    X_WB.translation() = ToEigenVector(T.getOrigin());
     const Eigen::Vector3d w_W = velocities_[link + 1].head<3>();
     const Eigen::Vector3d v_W = velocities_[link + 1].tail<3>();
     const int count = CandidateCount(shape);

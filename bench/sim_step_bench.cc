@@ -80,7 +80,7 @@ void BM_Step(benchmark::State& state) {
       return;
     }
   }
-  long contacts = 0;
+  long contacts = 0, passes = 0;
   for (auto _ : state) {
     const auto r = world.Step();
     if (!r.ok()) {
@@ -88,11 +88,14 @@ void BM_Step(benchmark::State& state) {
       break;
     }
     contacts += world.ContactPoints();
+    if (const auto* soft = world.tether().soft_contacts()) passes += soft->passes();
   }
   state.SetLabel(on_floor ? "floor" : "barrier");
   state.counters["us_per_step"] = benchmark::Counter(
       static_cast<double>(state.iterations()) * 1e-6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["contacts"] = static_cast<double>(contacts) / std::max<benchmark::IterationCount>(state.iterations(), 1);
+  // soft contacts: articulated solves per step (1 + the stick/slide re-solves, soft_contacts.h)
+  state.counters["passes"] = static_cast<double>(passes) / std::max<benchmark::IterationCount>(state.iterations(), 1);
 }
 // args: links, arm (0/1), placement (0 floor, 1 barrier)
 BENCHMARK(BM_Step)->ArgsProduct({{10, 20, 40, 80}, {0, 1}, {0, 1}})->Unit(benchmark::kMicrosecond)->MinTime(0.2);

@@ -39,6 +39,9 @@ btScalar MaxSpinningFriction(const btCollisionObject* a, const btCollisionObject
   return std::max(a->getSpinningFriction(), b->getSpinningFriction());
 }
 
+// The soft contacts' boxes: the floor, then the barriers in scene order.
+constexpr int kFirstBarrierBox = 1;
+
 }  // namespace
 
 struct World::Bullet {
@@ -160,7 +163,7 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
     c.friction = box.friction;
     return c;
   };
-  to.soft_contact_boxes.push_back(contact_box(scene.floor));
+  to.soft_contact_boxes.push_back(contact_box(scene.floor));  // index 0; barriers from kFirstBarrierBox
   for (const BoxSpec& b : scene.barriers) to.soft_contact_boxes.push_back(contact_box(b));
   std::string error;
   tether_ = tether::BuildTether(tp, &cb, scene.tether.anchor.ToIsometry(), to, &error);
@@ -336,14 +339,15 @@ Eigen::Vector3d World::ContactForceOn(const btCollisionObject* body_filter, bool
 Eigen::Vector3d World::BarrierContactForce() const {
   Eigen::Vector3d f = ContactForceOn(nullptr, true);
   if (const tether::SoftContacts* soft = tether_->soft_contacts())
-    for (int b = 1; b < static_cast<int>(soft->boxes().size()); ++b) f += soft->ForceOnBox(b);  // 0: floor
+    for (int b = kFirstBarrierBox; b < static_cast<int>(soft->boxes().size()); ++b) f += soft->ForceOnBox(b);
   return f;
 }
 Eigen::Vector3d World::CapsuleContactForce() const {
   if (const tether::SoftContacts* soft = tether_->soft_contacts()) {
     Eigen::Vector3d f = Eigen::Vector3d::Zero();
-    const int capsule_shape = static_cast<int>(soft->shapes().size()) - 1;  // the last (tether_builder.h)
-    for (int b = 0; b < static_cast<int>(soft->boxes().size()); ++b) f += soft->ForceOnBox(b, capsule_shape);
+    if (tether_->capsule_contact_shape() < 0) return f;
+    for (int b = 0; b < static_cast<int>(soft->boxes().size()); ++b)
+      f += soft->ForceOnBox(b, tether_->capsule_contact_shape());
     return f;
   }
   return ContactForceOn(tether_->capsule_collider(), false);
@@ -374,7 +378,8 @@ double World::MaxBarrierPenetration() const {
       depth = std::max(depth, -static_cast<double>(manifold->getContactPoint(c).getDistance()));
   }
   if (const tether::SoftContacts* soft = tether_->soft_contacts())
-    for (int b = 1; b < static_cast<int>(soft->boxes().size()); ++b) depth = std::max(depth, soft->MaxPenetration(b));
+    for (int b = kFirstBarrierBox; b < static_cast<int>(soft->boxes().size()); ++b)
+      depth = std::max(depth, soft->MaxPenetration(b));
   return depth;
 }
 

@@ -136,6 +136,9 @@ void SoftContacts::Begin(const btMultiBody& body, double h) {
     const Eigen::Vector3d w_W = velocities_[link + 1].head<3>();
     const Eigen::Vector3d v_W = velocities_[link + 1].tail<3>();
     const int count = CandidateCount(shape);
+    // spheres fixed in the body are the same for every box; rim points depend on the box
+    const bool per_box = shape.kind == ContactShape::Kind::kRoundedCylinder;
+    if (!per_box) Candidates(shape, X_WB, boxes_[0], &centres_);
     for (int b = 0; b < nb; ++b) {
       // cull: the body's bounding sphere (about its COM, grown by what it can travel this step)
       // misses the box's bounding sphere
@@ -144,7 +147,7 @@ void SoftContacts::Begin(const btMultiBody& body, double h) {
         for (int j = 0; j < count; ++j) bristles_[key_offset_[si] + j * nb + b].touching = false;
         continue;
       }
-      Candidates(shape, X_WB, boxes_[b], &centres_);
+      if (per_box) Candidates(shape, X_WB, boxes_[b], &centres_);
       for (int j = 0; j < count; ++j) {
         const int key = key_offset_[si] + j * nb + b;
         const SphereBoxDistance d = DistanceSphereBox(boxes_[b], centres_[j], shape.radius);

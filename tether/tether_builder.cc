@@ -272,6 +272,7 @@ std::unique_ptr<TetherBody> BuildTether(const TetherParams& params, const Capsul
       shell.stiffness = options.capsule_contact_stiffness;
       shell.damping = options.capsule_contact_damping;
       shell.friction = capsule->friction;
+      t->capsule_contact_shape_ = static_cast<int>(shapes.size());
       shapes.push_back(shell);
     }
     t->soft_contacts_ = std::make_unique<SoftContacts>(std::move(shapes), options.soft_contact_boxes);

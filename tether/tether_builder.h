@@ -95,6 +95,8 @@ class TetherBody {
   // The soft contacts (null unless TetherBuildOptions::soft_contacts): shapes 0..N-1 the tether
   // links in order, shape N the capsule (if any).
   const SoftContacts* soft_contacts() const { return soft_contacts_.get(); }
+  // Index of the capsule's shape in soft_contacts()->shapes(), -1 without soft contacts or capsule.
+  int capsule_contact_shape() const { return capsule_contact_shape_; }
 
   // Recomputes the cached link poses (Bullet's step does not refresh m_cachedWorldTransform);
   // call after each step before LinkPose / GravityEnergy.
@@ -130,6 +132,7 @@ class TetherBody {
   std::vector<int> collider_groups_;
   std::unique_ptr<JointSprings> springs_;
   std::unique_ptr<SoftContacts> soft_contacts_;
+  int capsule_contact_shape_ = -1;
 };
 
 // X_WR: the anchor frame (tether root, tether along +x). capsule may be null (tether alone, e.g.

@@ -5,6 +5,18 @@
 //   root:        a_0 = -IA_0^-1 pA_0 (floating base; its own generalized force enters pA_0 as -tau_0),
 //                or a_0 = 0 (fixed base);
 //   root to tip: a' = X a_parent, qdd = D^-1 (u - U^T a'), a = a' + S qdd.
+// Spherical joints (every tether joint) use the same recursion written about the joint's pivot P,
+// where S = [R; 0] (R: the joint axes in world) and the joint absorbs all rotation. With the
+// child's articulated inertia about P, [Irr Irt; Itr Itt], the armature in world axes
+// Abar = R A R^T and G = (Irr + Abar)^-1, the projected inertia and bias are
+//   Ia = [Abar G Irr, Abar G Irt; Itr G Abar, Itt - Itr G Irt],
+//   pa = (Abar G p_r + Irr G tau_W, p_t + Itr G (tau_W - p_r)),
+// and the child's angular acceleration is omega_C' = G (Abar omega' + tau_W - p_r - Irt v'_P).
+// These are the textbook IA - U D^-1 U^T, pA + U D^-1 u and a' + S qdd with the cancellations
+// done by hand: in the COM form the rotational blocks come out of subtracting nearly equal
+// numbers, and when stiff contact loads hold every link (h D ~ 5x the link's mass) that error
+// grew ~4x per link, to 30 % of the answer at 30 links and blown-up tethers (measured against a
+// dense solve in tests/tether/articulated_solve_test.cc, LongLoadedChainMatchesADenseSolve).
 #include "tether/articulated_solve.h"
 #include "tether/spatial_math.h"
 
@@ -68,7 +80,37 @@ void ArticulatedSolver::Solve(const btMultiBody& body, const std::vector<Eigen::
     const int m = link.m_dofCount;
     Mat6 Ia = s.IA;
     Vec6 pa = s.pA;
-    if (m > 0) {
+    LinkScratch& parent = link.m_parent < 0 ? base_ : links_[link.m_parent];
+    s.pivot = m == 3 && link.m_jointType == btMultibodyLink::eSpherical;
+    Eigen::Vector3d r_shift = s.r;  // from the point Ia is about to the parent's COM
+    if (s.pivot) {
+      const Eigen::Matrix3d R = ToEigenRotation(link.m_cachedWorldTransform);
+      s.R = R;
+      s.d = R * ToEigenVector(link.m_dVector);  // pivot -> COM
+      Mat6 Xd = Mat6::Identity();
+      Xd.bottomLeftCorner<3, 3>() = -Skew(s.d);
+      const Mat6 IP = Xd.transpose() * s.IA * Xd;  // about the pivot
+      const Vec6 pP = Xd.transpose() * s.pA;
+      const Eigen::Matrix3d Irr = IP.topLeftCorner<3, 3>();
+      s.Irt = IP.topRightCorner<3, 3>();
+      s.Abar = i < static_cast<int>(armature.size()) ? Eigen::Matrix3d(R * armature[i] * R.transpose())
+                                                     : Eigen::Matrix3d::Zero();
+      s.G = (Irr + s.Abar).inverse();
+      const Eigen::Vector3d tau_joint(tau[6 + link.m_dofOffset], tau[7 + link.m_dofOffset], tau[8 + link.m_dofOffset]);
+      s.tau_W = R * tau_joint;
+      s.p_rot = pP.head<3>();
+      const Eigen::Matrix3d AG = s.Abar * s.G;
+      const Eigen::Matrix3d Arr = AG * Irr;
+      const Eigen::Matrix3d Art = AG * s.Irt;
+      const Eigen::Matrix3d Att = IP.bottomRightCorner<3, 3>() - s.Irt.transpose() * s.G * s.Irt;
+      Ia.topLeftCorner<3, 3>() = 0.5 * (Arr + Arr.transpose());
+      Ia.topRightCorner<3, 3>() = Art;
+      Ia.bottomLeftCorner<3, 3>() = Art.transpose();
+      Ia.bottomRightCorner<3, 3>() = 0.5 * (Att + Att.transpose());
+      pa.head<3>() = AG * s.p_rot + Irr * (s.G * s.tau_W);
+      pa.tail<3>() = pP.tail<3>() + s.Irt.transpose() * (s.G * (s.tau_W - s.p_rot));
+      r_shift = s.r - s.d;  // parent COM -> pivot
+    } else if (m > 0) {
       // unused dofs (m < 3) have zero columns in S and U; an identity pad keeps D invertible
       // without coupling them to anything.
       s.U = s.IA * s.S;
@@ -82,10 +124,9 @@ void ArticulatedSolver::Solve(const btMultiBody& body, const std::vector<Eigen::
       Ia -= UDinv * s.U.transpose();
       pa += UDinv * s.u;
     }
-    // shift from this COM to the parent COM: X^T Ia X, X^T pa
+    // shift to the parent COM: X^T Ia X, X^T pa
     Mat6 X = Mat6::Identity();
-    X.bottomLeftCorner<3, 3>() = -Skew(s.r);
-    LinkScratch& parent = link.m_parent < 0 ? base_ : links_[link.m_parent];
+    X.bottomLeftCorner<3, 3>() = -Skew(r_shift);
     parent.IA += X.transpose() * Ia * X;
     parent.pA += X.transpose() * pa;
   }
@@ -104,13 +145,25 @@ void ArticulatedSolver::Solve(const btMultiBody& body, const std::vector<Eigen::
     const btMultibodyLink& link = body.getLink(i);
     LinkScratch& s = links_[i];
     const LinkScratch& parent = link.m_parent < 0 ? base_ : links_[link.m_parent];
-    Vec6 a = parent.a;
-    a.tail<3>() -= s.r.cross(parent.a.head<3>());  // v_C = v_P + omega x r = v_P - r x omega
     const int m = link.m_dofCount;
-    if (m > 0) {
-      const Eigen::Vector3d qdd = s.Dinv * (s.u - s.U.transpose() * a);
-      for (int k = 0; k < m; ++k) x[6 + link.m_dofOffset + k] = qdd[k];
-      a += s.S * qdd;
+    Vec6 a;
+    if (s.pivot) {
+      const Eigen::Vector3d w_parent = parent.a.head<3>();
+      // the pivot's acceleration (from the parent's COM: v_P = v_parent + omega x (s.r - d))
+      const Eigen::Vector3d v_pivot = parent.a.tail<3>() - (s.r - s.d).cross(w_parent);
+      const Eigen::Vector3d w = s.G * (s.Abar * w_parent + s.tau_W - s.p_rot - s.Irt * v_pivot);
+      const Eigen::Vector3d qdd = s.R.transpose() * (w - w_parent);
+      for (int k = 0; k < 3; ++k) x[6 + link.m_dofOffset + k] = qdd[k];
+      a.head<3>() = w;
+      a.tail<3>() = v_pivot + w.cross(s.d);
+    } else {
+      a = parent.a;
+      a.tail<3>() -= s.r.cross(parent.a.head<3>());  // v_C = v_P + omega x r = v_P - r x omega
+      if (m > 0) {
+        const Eigen::Vector3d qdd = s.Dinv * (s.u - s.U.transpose() * a);
+        for (int k = 0; k < m; ++k) x[6 + link.m_dofOffset + k] = qdd[k];
+        a += s.S * qdd;
+      }
     }
     s.a = a;
   }

@@ -61,6 +61,10 @@ class ArticulatedSolver {
     Eigen::Vector3d u;        // tau_i - S^T pA
     Eigen::Vector3d r;        // COM of this link minus COM of its parent, W
     Vec6 a;                   // spatial acceleration
+    // spherical joints, solved about the pivot (articulated_solve.cc):
+    bool pivot = false;
+    Eigen::Matrix3d R, Abar, G, Irt;  // joint axes, armature in W, (Irr + Abar)^-1, Irt about the pivot
+    Eigen::Vector3d d, tau_W, p_rot;  // pivot -> COM, joint force in W, rotational bias about the pivot
   };
   std::vector<LinkScratch> links_;
   LinkScratch base_;

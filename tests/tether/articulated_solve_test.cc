@@ -6,10 +6,12 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <gtest/gtest.h>
 
 #include "tests/tether/bare_world.h"
 #include "tether/articulated_solve.h"
+#include "tether/spatial_math.h"
 #include "tether/soft_contacts.h"
 #include "tether/tether_builder.h"
 
@@ -207,6 +209,82 @@ TEST_P(ArticulatedSolve, WithBodyLoadsSolvesMassPlusLoads) {
   double diff = 0;
   for (int i = 0; i < n; ++i) diff = std::max(diff, std::abs(plain[i] - x[i]));
   EXPECT_GT(diff, 0.1 * scale);
+}
+
+// The tether on the floor: every link held by two stiff contact points (h D = 2e-3 kg each, 6x the
+// 0.67 g link: the soft contacts' default at a 1 ms step), joint armature h (C + h K) as the springs
+// give it, a 30-link chain bent by up to 0.2 rad per joint. x must match a dense LDLT solve of
+// (M + sum J^T B J + A) x = tau + sum J^T f, with M = sum J_b^T I_b J_b assembled from the body
+// Jacobians (no inversion; cond ~4e6, so the reference is good to ~1e-9). Tolerance 1e-7 of |x|.
+// The COM-form recursion (IA - U D^-1 U^T) was off by 32 % (free root) and 0.2 % (clamped) here:
+// its rounding errors grew ~4x per link; that is what blew up long and lightly damped tethers.
+TEST_P(ArticulatedSolve, LongLoadedChainMatchesADenseSolve) {
+  const bool fixed = GetParam();
+  testing::BareWorld bare{btVector3(0, 0, 0)};
+  TetherParams p;
+  p.links = 30;
+  p.length = 0.6;
+  p.mass = 0.02;
+  TetherBuildOptions o;
+  o.anchor_fixed = fixed;
+  std::string error;
+  std::unique_ptr<TetherBody> tether = BuildTether(p, nullptr, Eigen::Isometry3d::Identity(), o, &error);
+  ASSERT_TRUE(tether) << error;
+  ASSERT_TRUE(tether->AddToWorld(bare.world.get()));
+  btMultiBody* mb = tether->multibody();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  for (int i = 0; i < mb->getNumLinks(); ++i) {
+    btQuaternion q(btVector3(u(rng), u(rng), u(rng)).normalized(), u(rng));
+    const btScalar quat[4] = {q.x(), q.y(), q.z(), q.w()};
+    mb->setJointPosMultiDof(i, quat);
+  }
+  btAlignedObjectArray<btQuaternion> scratch_q;
+  btAlignedObjectArray<btVector3> scratch_m;
+  mb->forwardKinematics(scratch_q, scratch_m);
+  const int n = 6 + mb->getNumDofs();
+  const int first = fixed ? 6 : 0, m = n - first;
+  const std::vector<Eigen::MatrixXd> J = BodyJacobians(mb);
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(m, m);
+  Eigen::VectorXd rhs(m);
+  std::vector<double> tau(n, 0.0);
+  for (int i = first; i < n; ++i) tau[i] = 1e-6 * u(rng);
+  for (int i = 0; i < m; ++i) rhs[i] = tau[first + i];
+  std::vector<BodyLoad> loads(mb->getNumLinks() + 1);
+  for (size_t b = 0; b < loads.size(); ++b) {
+    const int link = static_cast<int>(b) - 1;
+    const btTransform T = link < 0 ? mb->getBaseWorldTransform() : mb->getLink(link).m_cachedWorldTransform;
+    const Eigen::Matrix3d R = ToEigenRotation(T);
+    const btVector3 I = link < 0 ? mb->getBaseInertia() : mb->getLinkInertia(link);
+    const double mass = link < 0 ? mb->getBaseMass() : mb->getLinkMass(link);
+    Eigen::Matrix<double, 6, 6> inertia = Eigen::Matrix<double, 6, 6>::Zero();
+    inertia.topLeftCorner<3, 3>() = R * ToEigenVector(I).asDiagonal() * R.transpose();
+    inertia.bottomRightCorner<3, 3>() = mass * Eigen::Matrix3d::Identity();
+    for (double along : {-0.005, 0.005}) {
+      const Eigen::Vector3d r = R.col(0) * along;
+      Eigen::Matrix<double, 3, 6> Jp;
+      Jp << -Skew(r), Eigen::Matrix3d::Identity();
+      loads[b].inertia += Jp.transpose() * (2e-3 * Eigen::Matrix3d::Identity()) * Jp;
+    }
+    for (int k = 0; k < 6; ++k) loads[b].force[k] = 1e-4 * u(rng);
+    loads[b].active = true;
+    if (b == 0 && fixed) continue;
+    const Eigen::MatrixXd Jb = J[b].rightCols(m);
+    H += Jb.transpose() * (inertia + loads[b].inertia) * Jb;
+    rhs += Jb.transpose() * loads[b].force;
+  }
+  std::vector<Eigen::Matrix3d> armature(mb->getNumLinks());
+  for (int i = 0; i < mb->getNumLinks(); ++i) {
+    armature[i] = Eigen::Vector3d(5e-7, 1e-6, 1e-6).asDiagonal();
+    const int o = 6 + mb->getLink(i).m_dofOffset - first;
+    H.block<3, 3>(o, o) += armature[i];
+  }
+  const Eigen::VectorXd dense = H.ldlt().solve(rhs);
+  std::vector<double> x(n);
+  ArticulatedSolver solver;
+  solver.Solve(*mb, armature, tau.data(), x.data(), &loads);
+  const Eigen::VectorXd ours = Eigen::Map<const Eigen::VectorXd>(x.data(), n).tail(m);
+  EXPECT_LT((ours - dense).norm(), 1e-7 * dense.norm());
 }
 
 INSTANTIATE_TEST_SUITE_P(Root, ArticulatedSolve, ::testing::Values(true, false),

@@ -17,6 +17,8 @@
 // numbers, and when stiff contact loads hold every link (h D ~ 5x the link's mass) that error
 // grew ~4x per link, to 30 % of the answer at 30 links and blown-up tethers (measured against a
 // dense solve in tests/tether/articulated_solve_test.cc, LongLoadedChainMatchesADenseSolve).
+// The shift of an inertia by X = [1 0; -[r]x 1] is done in 3x3 blocks: with I = [A B; B^T C],
+//   X^T I X = [A - B [r]x + [r]x B^T - [r]x C [r]x, B + [r]x C; ., C],  X^T p = (p_r + r x p_t, p_t).
 #include "tether/articulated_solve.h"
 #include "tether/spatial_math.h"
 
@@ -25,34 +27,53 @@
 #include <Eigen/LU>  // 3x3 inverse
 
 namespace capsim::tether {
-void ArticulatedSolver::Solve(const btMultiBody& body, const std::vector<Eigen::Matrix3d>& armature,
-                              const double* tau, double* x, const std::vector<BodyLoad>* loads) {
+namespace {
+
+using Mat6 = ArticulatedSolver::Mat6;
+using Vec6 = ArticulatedSolver::Vec6;
+
+// out += X^T I X for X = [1 0; -[r]x 1] (see the top of the file).
+void AddShiftedInertia(const Mat6& I, const Eigen::Vector3d& r, Mat6* out) {
+  const Eigen::Matrix3d R = Skew(r);
+  const Eigen::Matrix3d A = I.topLeftCorner<3, 3>(), B = I.topRightCorner<3, 3>(), C = I.bottomRightCorner<3, 3>();
+  const Eigen::Matrix3d RC = R * C;
+  const Eigen::Matrix3d BR = B * R;
+  const Eigen::Matrix3d Bp = B + RC;
+  out->topLeftCorner<3, 3>() += A - BR - BR.transpose() - RC * R;  // R B^T = -(B R)^T
+  out->topRightCorner<3, 3>() += Bp;
+  out->bottomLeftCorner<3, 3>() += Bp.transpose();
+  out->bottomRightCorner<3, 3>() += C;
+}
+
+Mat6 ShiftedInertia(const Mat6& I, const Eigen::Vector3d& r) {
+  Mat6 out = Mat6::Zero();
+  AddShiftedInertia(I, r, &out);
+  return out;
+}
+
+// X^T p
+Vec6 ShiftedForce(const Vec6& p, const Eigen::Vector3d& r) {
+  Vec6 out = p;
+  out.head<3>() += r.cross(p.tail<3>());
+  return out;
+}
+
+}  // namespace
+
+void ArticulatedSolver::Prepare(const btMultiBody& body, const std::vector<Eigen::Matrix3d>& armature) {
   const int n = body.getNumLinks();
   links_.resize(n);
-  const bool fixed = body.hasFixedBase();
+  fixed_ = body.hasFixedBase();
 
   // base: inertia about its COM in world axes
   const btTransform X_WB = body.getBaseWorldTransform();
   const Eigen::Vector3d p_base = ToEigenVector(X_WB.getOrigin());
   {
     const Eigen::Matrix3d R = ToEigenRotation(X_WB);
-    base_.IA.setZero();
-    base_.IA.topLeftCorner<3, 3>() = R * ToEigenVector(body.getBaseInertia()).asDiagonal() * R.transpose();
-    base_.IA.bottomRightCorner<3, 3>() = body.getBaseMass() * Eigen::Matrix3d::Identity();
-    base_.pA.setZero();
-    if (!fixed)
-      for (int k = 0; k < 6; ++k) base_.pA[k] = -tau[k];
+    base_.I.setZero();
+    base_.I.topLeftCorner<3, 3>() = R * ToEigenVector(body.getBaseInertia()).asDiagonal() * R.transpose();
+    base_.I.bottomRightCorner<3, 3>() = body.getBaseMass() * Eigen::Matrix3d::Identity();
   }
-  // a Cartesian load is part of the body's own inertia and (with a minus sign: pA is the force the
-  // body needs, at zero velocity) of its bias force, before the tip-to-root pass folds it in.
-  auto add_load = [&](LinkScratch& s, int index) {
-    if (!loads || index >= static_cast<int>(loads->size())) return;
-    const BodyLoad& load = (*loads)[index];
-    if (!load.active) return;
-    s.IA += load.inertia;
-    s.pA -= load.force;
-  };
-  add_load(base_, 0);
   for (int i = 0; i < n; ++i) {
     const btMultibodyLink& link = body.getLink(i);
     LinkScratch& s = links_[i];
@@ -60,79 +81,100 @@ void ArticulatedSolver::Solve(const btMultiBody& body, const std::vector<Eigen::
     const Eigen::Vector3d p = ToEigenVector(link.m_cachedWorldTransform.getOrigin());
     const Eigen::Vector3d p_parent =
         link.m_parent < 0 ? p_base : ToEigenVector(body.getLink(link.m_parent).m_cachedWorldTransform.getOrigin());
+    s.parent = link.m_parent;
+    s.dofs = link.m_dofCount;
+    s.dof_offset = 6 + link.m_dofOffset;
     s.r = p - p_parent;
-    s.IA.setZero();
-    s.IA.topLeftCorner<3, 3>() = R * ToEigenVector(link.m_inertiaLocal).asDiagonal() * R.transpose();
-    s.IA.bottomRightCorner<3, 3>() = link.m_mass * Eigen::Matrix3d::Identity();
-    s.pA.setZero();
-    add_load(s, i + 1);
-    s.S.setZero();
-    for (int k = 0; k < link.m_dofCount; ++k) {
-      s.S.col(k).head<3>() = R * ToEigenVector(link.m_axes[k].m_topVec);
-      s.S.col(k).tail<3>() = R * ToEigenVector(link.m_axes[k].m_bottomVec);
+    s.I.setZero();
+    s.I.topLeftCorner<3, 3>() = R * ToEigenVector(link.m_inertiaLocal).asDiagonal() * R.transpose();
+    s.I.bottomRightCorner<3, 3>() = link.m_mass * Eigen::Matrix3d::Identity();
+    s.pivot = s.dofs == 3 && link.m_jointType == btMultibodyLink::eSpherical;
+    const bool has_armature = i < static_cast<int>(armature.size());
+    if (s.pivot) {
+      s.R = R;
+      s.d = R * ToEigenVector(link.m_dVector);  // pivot -> COM
+      s.Abar = has_armature ? Eigen::Matrix3d(R * armature[i] * R.transpose()) : Eigen::Matrix3d::Zero();
+    } else {
+      s.S.setZero();
+      for (int k = 0; k < s.dofs; ++k) {
+        s.S.col(k).head<3>() = R * ToEigenVector(link.m_axes[k].m_topVec);
+        s.S.col(k).tail<3>() = R * ToEigenVector(link.m_axes[k].m_bottomVec);
+      }
+      s.armature = has_armature ? armature[i] : Eigen::Matrix3d::Zero();
     }
   }
+}
+
+void ArticulatedSolver::Solve(const double* tau, double* x, const std::vector<BodyLoad>* loads) {
+  const int n = static_cast<int>(links_.size());
+  // a Cartesian load is part of the body's own inertia and (with a minus sign: pA is the force the
+  // body needs, at zero velocity) of its bias force, before the tip-to-root pass folds it in.
+  auto start = [&](LinkScratch& s, int index) {
+    s.IA = s.I;
+    s.pA.setZero();
+    if (!loads || index >= static_cast<int>(loads->size())) return;
+    const BodyLoad& load = (*loads)[index];
+    if (!load.active) return;
+    s.IA += load.inertia;
+    s.pA -= load.force;
+  };
+  start(base_, 0);
+  if (!fixed_)
+    for (int k = 0; k < 6; ++k) base_.pA[k] -= tau[k];
+  for (int i = 0; i < n; ++i) start(links_[i], i + 1);
 
   // tip to root (Bullet numbers every parent before its children)
   for (int i = n - 1; i >= 0; --i) {
-    const btMultibodyLink& link = body.getLink(i);
     LinkScratch& s = links_[i];
-    const int m = link.m_dofCount;
-    Mat6 Ia = s.IA;
-    Vec6 pa = s.pA;
-    LinkScratch& parent = link.m_parent < 0 ? base_ : links_[link.m_parent];
-    s.pivot = m == 3 && link.m_jointType == btMultibodyLink::eSpherical;
-    Eigen::Vector3d r_shift = s.r;  // from the point Ia is about to the parent's COM
+    const int m = s.dofs;
+    LinkScratch& parent = s.parent < 0 ? base_ : links_[s.parent];
     if (s.pivot) {
-      const Eigen::Matrix3d R = ToEigenRotation(link.m_cachedWorldTransform);
-      s.R = R;
-      s.d = R * ToEigenVector(link.m_dVector);  // pivot -> COM
-      Mat6 Xd = Mat6::Identity();
-      Xd.bottomLeftCorner<3, 3>() = -Skew(s.d);
-      const Mat6 IP = Xd.transpose() * s.IA * Xd;  // about the pivot
-      const Vec6 pP = Xd.transpose() * s.pA;
+      const Mat6 IP = ShiftedInertia(s.IA, s.d);  // about the pivot
+      const Vec6 pP = ShiftedForce(s.pA, s.d);
       const Eigen::Matrix3d Irr = IP.topLeftCorner<3, 3>();
       s.Irt = IP.topRightCorner<3, 3>();
-      s.Abar = i < static_cast<int>(armature.size()) ? Eigen::Matrix3d(R * armature[i] * R.transpose())
-                                                     : Eigen::Matrix3d::Zero();
       s.G = (Irr + s.Abar).inverse();
-      const Eigen::Vector3d tau_joint(tau[6 + link.m_dofOffset], tau[7 + link.m_dofOffset], tau[8 + link.m_dofOffset]);
-      s.tau_W = R * tau_joint;
+      s.tau_W = s.R * Eigen::Vector3d(tau[s.dof_offset], tau[s.dof_offset + 1], tau[s.dof_offset + 2]);
       s.p_rot = pP.head<3>();
       const Eigen::Matrix3d AG = s.Abar * s.G;
       const Eigen::Matrix3d Arr = AG * Irr;
       const Eigen::Matrix3d Art = AG * s.Irt;
       const Eigen::Matrix3d Att = IP.bottomRightCorner<3, 3>() - s.Irt.transpose() * s.G * s.Irt;
+      Mat6 Ia;
       Ia.topLeftCorner<3, 3>() = 0.5 * (Arr + Arr.transpose());
       Ia.topRightCorner<3, 3>() = Art;
       Ia.bottomLeftCorner<3, 3>() = Art.transpose();
       Ia.bottomRightCorner<3, 3>() = 0.5 * (Att + Att.transpose());
+      Vec6 pa;
       pa.head<3>() = AG * s.p_rot + Irr * (s.G * s.tau_W);
       pa.tail<3>() = pP.tail<3>() + s.Irt.transpose() * (s.G * (s.tau_W - s.p_rot));
-      r_shift = s.r - s.d;  // parent COM -> pivot
-    } else if (m > 0) {
+      const Eigen::Vector3d r_pivot = s.r - s.d;  // parent COM -> pivot
+      AddShiftedInertia(Ia, r_pivot, &parent.IA);
+      parent.pA += ShiftedForce(pa, r_pivot);
+      continue;
+    }
+    Mat6 Ia = s.IA;
+    Vec6 pa = s.pA;
+    if (m > 0) {
       // unused dofs (m < 3) have zero columns in S and U; an identity pad keeps D invertible
       // without coupling them to anything.
       s.U = s.IA * s.S;
       Eigen::Matrix3d D = s.S.transpose() * s.U;
-      if (i < static_cast<int>(armature.size())) D.topLeftCorner(m, m) += armature[i].topLeftCorner(m, m);
+      D.topLeftCorner(m, m) += s.armature.topLeftCorner(m, m);
       for (int k = m; k < 3; ++k) D(k, k) = 1;
       s.Dinv = D.inverse();
       s.u.setZero();
-      for (int k = 0; k < m; ++k) s.u[k] = tau[6 + link.m_dofOffset + k] - s.S.col(k).dot(s.pA);
+      for (int k = 0; k < m; ++k) s.u[k] = tau[s.dof_offset + k] - s.S.col(k).dot(s.pA);
       const Mat63 UDinv = s.U * s.Dinv;
       Ia -= UDinv * s.U.transpose();
       pa += UDinv * s.u;
     }
-    // shift to the parent COM: X^T Ia X, X^T pa
-    Mat6 X = Mat6::Identity();
-    X.bottomLeftCorner<3, 3>() = -Skew(r_shift);
-    parent.IA += X.transpose() * Ia * X;
-    parent.pA += X.transpose() * pa;
+    AddShiftedInertia(Ia, s.r, &parent.IA);
+    parent.pA += ShiftedForce(pa, s.r);
   }
 
   // root
-  if (fixed) {
+  if (fixed_) {
     base_.a.setZero();
     for (int k = 0; k < 6; ++k) x[k] = 0;
   } else {
@@ -142,28 +184,26 @@ void ArticulatedSolver::Solve(const btMultiBody& body, const std::vector<Eigen::
 
   // root to tip
   for (int i = 0; i < n; ++i) {
-    const btMultibodyLink& link = body.getLink(i);
     LinkScratch& s = links_[i];
-    const LinkScratch& parent = link.m_parent < 0 ? base_ : links_[link.m_parent];
-    const int m = link.m_dofCount;
-    Vec6 a;
+    const LinkScratch& parent = s.parent < 0 ? base_ : links_[s.parent];
+    const int m = s.dofs;
     if (s.pivot) {
       const Eigen::Vector3d w_parent = parent.a.head<3>();
       // the pivot's acceleration (from the parent's COM: v_P = v_parent + omega x (s.r - d))
       const Eigen::Vector3d v_pivot = parent.a.tail<3>() - (s.r - s.d).cross(w_parent);
       const Eigen::Vector3d w = s.G * (s.Abar * w_parent + s.tau_W - s.p_rot - s.Irt * v_pivot);
       const Eigen::Vector3d qdd = s.R.transpose() * (w - w_parent);
-      for (int k = 0; k < 3; ++k) x[6 + link.m_dofOffset + k] = qdd[k];
-      a.head<3>() = w;
-      a.tail<3>() = v_pivot + w.cross(s.d);
-    } else {
-      a = parent.a;
-      a.tail<3>() -= s.r.cross(parent.a.head<3>());  // v_C = v_P + omega x r = v_P - r x omega
-      if (m > 0) {
-        const Eigen::Vector3d qdd = s.Dinv * (s.u - s.U.transpose() * a);
-        for (int k = 0; k < m; ++k) x[6 + link.m_dofOffset + k] = qdd[k];
-        a += s.S * qdd;
-      }
+      for (int k = 0; k < 3; ++k) x[s.dof_offset + k] = qdd[k];
+      s.a.head<3>() = w;
+      s.a.tail<3>() = v_pivot + w.cross(s.d);
+      continue;
+    }
+    Vec6 a = parent.a;
+    a.tail<3>() -= s.r.cross(parent.a.head<3>());  // v_C = v_P + omega x r = v_P - r x omega
+    if (m > 0) {
+      const Eigen::Vector3d qdd = s.Dinv * (s.u - s.U.transpose() * a);
+      for (int k = 0; k < m; ++k) x[s.dof_offset + k] = qdd[k];
+      a += s.S * qdd;
     }
     s.a = a;
   }

@@ -45,7 +45,14 @@ class ArticulatedSolver {
   // are ignored in tau and zero in x. loads (may be null): per body, index multibody link + 1
   // (0 = the base), size getNumLinks() + 1.
   void Solve(const btMultiBody& body, const std::vector<Eigen::Matrix3d>& armature,
-             const double* tau, double* x, const std::vector<BodyLoad>* loads = nullptr);
+             const double* tau, double* x, const std::vector<BodyLoad>* loads = nullptr) {
+    Prepare(body, armature);
+    Solve(tau, x, loads);
+  }
+  // The same in two parts, for several solves at one pose (the soft contacts' passes): the body's
+  // geometry, inertias and armature at its cached pose, then any number of solves with it.
+  void Prepare(const btMultiBody& body, const std::vector<Eigen::Matrix3d>& armature);
+  void Solve(const double* tau, double* x, const std::vector<BodyLoad>* loads = nullptr);
 
   // Spatial velocity change (omega, v of the COM, world axes) of multibody link `link` (-1: the
   // base) in the last Solve's x: J_b x.
@@ -54,20 +61,28 @@ class ArticulatedSolver {
  private:
   using Mat63 = Eigen::Matrix<double, 6, 3>;
   struct LinkScratch {
+    // from Prepare
+    int parent = -1, dofs = 0, dof_offset = 0;  // multibody parent, dof count, index in x
+    Mat6 I;                   // the body's own spatial inertia about its COM, W
+    Eigen::Vector3d r;        // COM of this link minus COM of its parent, W
+    bool pivot = false;       // a spherical joint, solved about its pivot (articulated_solve.cc)
+    Eigen::Matrix3d R, Abar;  // pivot: joint axes in W, armature in W
+    Eigen::Vector3d d;        // pivot: pivot -> COM, W
+    Mat63 S;                  // other joints: motion subspace (first dofCount columns used)
+    Eigen::Matrix3d armature; // other joints: the dofCount block
+    // per Solve
     Mat6 IA;                  // articulated inertia about the COM
     Vec6 pA;                  // articulated bias force
-    Mat63 S, U;               // motion subspace, U = IA S (first dofCount columns used)
-    Eigen::Matrix3d Dinv;     // (S^T IA S + A)^-1 (dofCount block)
-    Eigen::Vector3d u;        // tau_i - S^T pA
-    Eigen::Vector3d r;        // COM of this link minus COM of its parent, W
+    Eigen::Matrix3d G, Irt;   // pivot: (Irr + Abar)^-1, Irt about the pivot
+    Eigen::Vector3d tau_W, p_rot;  // pivot: joint force in W, rotational bias about the pivot
+    Mat63 U;                  // other joints: U = IA S
+    Eigen::Matrix3d Dinv;     // other joints: (S^T IA S + A)^-1
+    Eigen::Vector3d u;        // other joints: tau_i - S^T pA
     Vec6 a;                   // spatial acceleration
-    // spherical joints, solved about the pivot (articulated_solve.cc):
-    bool pivot = false;
-    Eigen::Matrix3d R, Abar, G, Irt;  // joint axes, armature in W, (Irr + Abar)^-1, Irt about the pivot
-    Eigen::Vector3d d, tau_W, p_rot;  // pivot -> COM, joint force in W, rotational bias about the pivot
   };
   std::vector<LinkScratch> links_;
   LinkScratch base_;
+  bool fixed_ = true;
 };
 
 }  // namespace capsim::tether

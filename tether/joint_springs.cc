@@ -90,10 +90,11 @@ void JointSprings::ApplyImplicitStep(double h) {
     // springs and contacts in one backward-Euler solve; a contact that starts or stops sliding
     // changes the load, so solve again (each pass O(links); soft_contacts.h)
     contacts_->Begin(*m_bodyA, h);
+    solver_.Prepare(*m_bodyA, armature_);  // the pose is the same for every pass
     do {
       loads_.assign(m_bodyA->getNumLinks() + 1, BodyLoad{});
       contacts_->AddLoads(&loads_);
-      solver_.Solve(*m_bodyA, armature_, tau_.data(), dv_.data(), &loads_);
+      solver_.Solve(tau_.data(), dv_.data(), &loads_);
     } while (contacts_->Update(solver_));
     contacts_->Commit(solver_);
   }

@@ -7,8 +7,8 @@
 // the start of the drag). Medians:
 //   sim_step_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // Extra scene overrides for experiments (solver settings, dt ...): CAPSIM_BENCH_SET="k=v;k=v".
-// The drag scene uses Bullet's contact rows; the soft contacts of the line and sine scenes (with
-// their tether damping): CAPSIM_BENCH_SET="physics.contact=soft;tether.damping=1e-4".
+// The drag scene uses the soft contacts (tether damping 1e-5); Bullet's contact rows:
+// CAPSIM_BENCH_SET="physics.contact=bullet"; the line and sine scenes' damping: "tether.damping=1e-4".
 #include <cstdlib>
 #include <memory>
 #include <string>

@@ -4,8 +4,10 @@
 # at 2 cm/s, then 2 s of hold. The capsule should follow without penetrating the plate beyond 1 mm.
 # It does, with a lag: pressed up by ~2.5 N, it slides only once the EPM is far enough ahead that the
 # pull along the plate beats friction (0.3 x ~2.45 N); it first pitches toward the field (moving
-# back ~5 mm in the first 2 s of the drag), then follows ~4.5-5 cm behind, and stays there in the
-# hold (static friction). tests/sim/physics_drag_test.cc checks this.
+# back ~5 mm in the first 2 s of the drag), then follows ~5 cm behind (5.0 cm on the soft contacts,
+# 4.6-4.7 cm with `--set physics.contact=bullet`), and stays there in the hold (static friction).
+# tests/sim/physics_drag_test.cc checks this for both contact models. 13 s simulated in 0.9 s
+# wall on the soft contacts (15x real time), 23 s with Bullet's contact rows.
 # SI units; angles in rad.
 #
 # Shared geometry with line.yaml and sine.yaml (a test checks it): world z up; floor top at z = 0;
@@ -82,6 +84,9 @@ barriers:
 physics:
   dt: 0.001
   gravity: [0, 0, -9.81]
+  # tether and capsule touch the floor, plate and posts through soft contacts solved with the
+  # tether's springs (O(links)); `bullet` for Bullet's contact rows (solver_iterations apply to them)
+  contact: soft
   solver_iterations: 50
 
 magnetics:

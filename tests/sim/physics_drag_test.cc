@@ -6,10 +6,13 @@
 //    alone gives (capsule heading along the local field, as the statics test checks);
 //  - it never penetrates the plate by more than 1 mm (the issue's bound);
 //  - the result does not hinge on the step: dt = 1 ms and 0.5 ms agree.
+// All of it for both contact models (physics.contact: soft, the scene's, and bullet's rows).
 // Shortened for the test suite: 10 links of 60 mm instead of 30 of 20 mm (same tether), 10 solver
 // iterations, and 7 s (1 s settle + 6 s = 12 cm of the 20 cm drag).
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -24,10 +27,10 @@
 namespace capsim::sim {
 namespace {
 
-Scene DragScene(double dt) {
+Scene DragScene(double dt, const std::string& contact) {
   return LoadScene(std::string(CAPSIM_SOURCE_DIR) + "/scenes/drag.yaml",
                    {"tether.links=10", "physics.solver_iterations=10", "run.duration=7",
-                    "physics.dt=" + std::to_string(dt)});
+                    "physics.dt=" + std::to_string(dt), "physics.contact=" + contact});
 }
 
 // Lag d (m) of the capsule magnet behind the EPM along +x at which the magnetic pull along x equals
@@ -97,21 +100,19 @@ DragTrace RunDrag(const Scene& scene) {
   return t;
 }
 
-class PhysicsDrag : public ::testing::Test {
+// The runs, once per contact model and step for the whole suite.
+class PhysicsDrag : public ::testing::TestWithParam<std::string> {
  protected:
-  static void SetUpTestSuite() {
-    coarse_ = new DragTrace(RunDrag(DragScene(1e-3)));
-    fine_ = new DragTrace(RunDrag(DragScene(5e-4)));
+  static const DragTrace& Trace(const std::string& contact, double dt) {
+    static std::map<std::pair<std::string, double>, DragTrace> runs;
+    const auto key = std::make_pair(contact, dt);
+    auto it = runs.find(key);
+    if (it == runs.end()) it = runs.emplace(key, RunDrag(DragScene(dt, contact))).first;
+    return it->second;
   }
-  static void TearDownTestSuite() {
-    delete coarse_;
-    delete fine_;
-  }
-  static DragTrace* coarse_;
-  static DragTrace* fine_;
+  const DragTrace& coarse() const { return Trace(GetParam(), 1e-3); }
+  const DragTrace& fine() const { return Trace(GetParam(), 5e-4); }
 };
-DragTrace* PhysicsDrag::coarse_ = nullptr;
-DragTrace* PhysicsDrag::fine_ = nullptr;
 
 // Follows, sliding at the friction limit. While it slides, the mean pull along the plate is
 // Coulomb friction on the normal force, mu (f_z - m g), plus the tether's drag (between zero, the
@@ -119,11 +120,13 @@ DragTrace* PhysicsDrag::fine_ = nullptr;
 // stick-slip and its sideways wander (~1 cm), over which the averages are taken. The lag that
 // pull needs is bounded by the magnetic model's friction-limited lag for a capsule sliding with
 // its heading along the local field (+5 mm for the pitch and wander the point model leaves out).
-// Measured (10 links, 10 iterations): lag 4.7 cm against the model's 6.9-7.1 cm: the capsule
-// pitched toward the EPM also rocks forward on its rounded ends, which needs less pull than
-// sliding, so the model's lag is an upper bound, not a prediction (reported on issue 4).
-TEST_F(PhysicsDrag, CapsuleFollowsEpmSlidingAtTheFrictionLimit) {
-  const Scene s = DragScene(1e-3);
+// Measured (10 links, 10 iterations): lag 4.7 cm (Bullet's rows), 6.1 cm (soft contacts) against
+// the model's 7.1 cm: the capsule pitched toward the EPM also rocks forward on its rounded ends,
+// which needs less pull than sliding, so the model's lag is an upper bound, not a prediction.
+TEST_P(PhysicsDrag, CapsuleFollowsEpmSlidingAtTheFrictionLimit) {
+  const Scene s = DragScene(1e-3, GetParam());
+  const DragTrace* coarse_ = &coarse();
+  const DragTrace* fine_ = &fine();
   ASSERT_TRUE(coarse_->summary.ok) << coarse_->summary.status;
   const double mu = std::min(s.capsule.friction, s.barriers[0].friction);
   const double tether_drag = s.tether.friction * s.tether.mass * -s.physics.gravity.z();
@@ -141,18 +144,22 @@ TEST_F(PhysicsDrag, CapsuleFollowsEpmSlidingAtTheFrictionLimit) {
       << "capsule " << coarse_->capsule_travel << " m, EPM " << coarse_->epm_travel << " m";
 }
 
-TEST_F(PhysicsDrag, CapsuleNeverPenetratesTheBarrierBeyondOneMillimetre) {
-  EXPECT_LT(coarse_->max_penetration, 1e-3);
-  EXPECT_LT(fine_->max_penetration, 1e-3);
+TEST_P(PhysicsDrag, CapsuleNeverPenetratesTheBarrierBeyondOneMillimetre) {
+  EXPECT_LT(coarse().max_penetration, 1e-3);
+  EXPECT_LT(fine().max_penetration, 1e-3);
 }
 
 // Halving the step changes the drag little: the lag and the travel within 5 mm (~10 % of the lag;
-// the capsule's stick-slip along the plate moves it by a few mm either way; measured 3.0 mm).
-TEST_F(PhysicsDrag, HalvingTheStepChangesTheDragLittle) {
-  ASSERT_TRUE(fine_->summary.ok) << fine_->summary.status;
-  EXPECT_NEAR(fine_->mean_lag, coarse_->mean_lag, 0.005);
-  EXPECT_NEAR(fine_->capsule_travel, coarse_->capsule_travel, 0.005);
+// the capsule's stick-slip along the plate moves it by a few mm either way; measured 3.0 mm with
+// Bullet's rows, < 0.1 mm with the soft contacts).
+TEST_P(PhysicsDrag, HalvingTheStepChangesTheDragLittle) {
+  ASSERT_TRUE(fine().summary.ok) << fine().summary.status;
+  EXPECT_NEAR(fine().mean_lag, coarse().mean_lag, 0.005);
+  EXPECT_NEAR(fine().capsule_travel, coarse().capsule_travel, 0.005);
 }
+
+INSTANTIATE_TEST_SUITE_P(Contact, PhysicsDrag, ::testing::Values("soft", "bullet"),
+                         [](const auto& info) { return info.param; });
 
 }  // namespace
 }  // namespace capsim::sim

@@ -63,10 +63,10 @@ tether:
   mass: 0.020                 # about 1200 kg/m^3 over the 6 mm section
   bending_stiffness: 1.0e-4   # EI, N m^2 (soft silicone tube with wires)
   torsional_stiffness: 6.7e-5 # GJ, N m^2 = EI / (1 + nu), nu ~ 0.5
-  # N m^2 s: c = damping / l, c / k = 1 s per joint. 1e-4, not 1e-5: at 1e-5 and 2e-5 (and one of
-  # four trials at 5e-5) the tether's free root link whipped up and blew up within 0.1-2 s after it
-  # fell onto the floor, in both contact models (issue 4); at 1e-4 every trial ran
-  damping: 1.0e-4
+  # N m^2 s: c = damping / l, c / k = 0.1 s per joint. (Session 4 ran these scenes at 1e-4: lighter
+  # damping blew the tether up; the cause was rounding in the articulated solve under stiff contact
+  # loads, fixed in eb7ff3d; at 1e-5 every trial runs, the figures within 0.1 mm of 1e-4's.)
+  damping: 1.0e-5
   friction: 0.3
   anchor: {position: [-0.411, 0.0, 0.020], rpy: [0.0, 0.0, 0.0]}
   anchor_fixed: false

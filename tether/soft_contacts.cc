@@ -195,28 +195,36 @@ void SoftContacts::Begin(const btMultiBody& body, double h) {
 void SoftContacts::AddLoads(std::vector<BodyLoad>* loads) const {
   for (const Active& a : active_) {
     if (a.mode == Mode::kOff) continue;
-    const Eigen::Matrix3d Dm = Impedance(a);
-    Eigen::Vector3d f0 = a.k * a.delta * a.n - Dm * a.v_free;
+    // Dm = t I + (D - t) n n^T (t: the tangential impedance; stick: t = D, isotropic). With
+    // J = [A, I], A = -[r]x (v_p = v + omega x r):
+    //   J^T Dm J = [A^T Dm A, A^T Dm; Dm A, Dm],  A^T Dm A = t (|r|^2 I - r r^T) + (D - t) m m^T,
+    //   Dm A = -t [r]x + (D - t) n m^T,  m = A^T n = r x n,
+    // rank-one updates instead of 3x3 products (this ran once per contact and pass).
+    const double D = a.c + h_ * a.k;
+    const double t = a.mode == Mode::kStick ? D : a.slide_damping;
+    const double dn = D - t;
+    const Eigen::Vector3d m = a.r.cross(a.n);
+    Eigen::Vector3d f0 = a.k * a.delta * a.n - t * a.v_free - dn * a.n.dot(a.v_free) * a.n;
     if (a.mode == Mode::kStick) f0 -= a.k * a.s;
-    // J = [A, I] with A = -[r]x: J^T Dm J = [A^T Dm A, A^T Dm; Dm A, Dm] (Dm symmetric), J^T f =
-    // (r x f, f), in 3x3 blocks (a third of the dense 6x3 products' work)
-    const Eigen::Matrix3d A = -Skew(a.r);
-    const Eigen::Matrix3d DA = Dm * A;
+    Eigen::Matrix3d ArDA = (t * a.r.squaredNorm()) * Eigen::Matrix3d::Identity() - t * a.r * a.r.transpose();
+    ArDA.noalias() += dn * m * m.transpose();
+    Eigen::Matrix3d DA = -t * Skew(a.r);
+    DA.noalias() += dn * a.n * m.transpose();
     BodyLoad& load = (*loads)[a.link + 1];
     load.active = true;
-    load.inertia.topLeftCorner<3, 3>() += h_ * A.transpose() * DA;
+    load.inertia.topLeftCorner<3, 3>() += h_ * ArDA;
     load.inertia.topRightCorner<3, 3>() += h_ * DA.transpose();
     load.inertia.bottomLeftCorner<3, 3>() += h_ * DA;
-    load.inertia.bottomRightCorner<3, 3>() += h_ * Dm;
+    load.inertia.bottomRightCorner<3, 3>().diagonal().array() += h_ * t;
+    load.inertia.bottomRightCorner<3, 3>().noalias() += (h_ * dn) * a.n * a.n.transpose();
     load.force.head<3>() += h_ * a.r.cross(f0);  // an impulse, as the springs' h tau
     load.force.tail<3>() += h_ * f0;
     if (!a.roll_axis.isZero()) {
       // a body that does not roll (its contact force acts on its axis) still has its roll about
       // that axis damped by the contact: the tangential impedance at the surface, D_t r^2
-      const double c_roll = (a.mode == Mode::kStick ? a.c + h_ * a.k : a.slide_damping) * a.radius * a.radius;
-      const Eigen::Matrix3d C = c_roll * a.roll_axis * a.roll_axis.transpose();
-      load.inertia.topLeftCorner<3, 3>() += h_ * C;
-      load.force.head<3>() -= h_ * C * a.w_free;
+      const double c_roll = t * a.radius * a.radius;
+      load.inertia.topLeftCorner<3, 3>().noalias() += (h_ * c_roll) * a.roll_axis * a.roll_axis.transpose();
+      load.force.head<3>() -= (h_ * c_roll * a.roll_axis.dot(a.w_free)) * a.roll_axis;
     }
   }
 }

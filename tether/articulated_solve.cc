@@ -14,9 +14,11 @@
 // and the child's angular acceleration is omega_C' = G (Abar omega' + tau_W - p_r - Irt v'_P).
 // These are the textbook IA - U D^-1 U^T, pA + U D^-1 u and a' + S qdd with the cancellations
 // done by hand: in the COM form the rotational blocks come out of subtracting nearly equal
-// numbers, and when stiff contact loads hold every link (h D ~ 5x the link's mass) that error
-// grew ~4x per link, to 30 % of the answer at 30 links and blown-up tethers (measured against a
-// dense solve in tests/tether/articulated_solve_test.cc, LongLoadedChainMatchesADenseSolve).
+// numbers. When stiff contact loads hold every link (h D ~ 6x the link's mass) the COM form with
+// dense 6x6 shifts lost ~4x per link: against a dense solve of a 30-link chain
+// (tests/tether/articulated_solve_test.cc, LongLoadedChainMatchesADenseSolve) it was off by
+// 4.5e-2 (free root) / 1.1e-4 (clamped), which blew light tethers up; the COM form with the block
+// shifts below: 3.9e-9 / 4.9e-11; this pivot form: 1.4e-11 / 6.9e-13.
 // The shift of an inertia by X = [1 0; -[r]x 1] is done in 3x3 blocks: with I = [A B; B^T C],
 //   X^T I X = [A - B [r]x + [r]x B^T - [r]x C [r]x, B + [r]x C; ., C],  X^T p = (p_r + r x p_t, p_t).
 #include "tether/articulated_solve.h"

@@ -58,12 +58,12 @@ struct FloorTether {
 
   // A free tether (no clamp, no capsule), 20 mm links, laid straight along the floor's x (tilted
   // with it) with its axis `lift` above the surface plus its radius.
-  FloorTether(int links, double friction, double tilt, double lift) {
+  FloorTether(int links, double friction, double tilt, double lift, double damping = 1e-4) {
     params.links = links;
     params.length = 0.02 * links;
     params.mass = 0.001 * links;
     params.friction = friction;
-    params.damping = 1e-4;
+    params.damping = damping;
     TetherBuildOptions o;
     o.anchor_fixed = false;
     o.soft_contacts = true;
@@ -152,6 +152,29 @@ TEST(SoftContacts, DroppedTetherNeverGainsEnergy) {
   }
   EXPECT_LT(max_rise, 1e-9);
   EXPECT_LT(t.tether->KineticEnergy(), 1e-9);  // and it came to rest
+}
+
+// The case that blew up before the articulated solve was written about the joint pivots (eb7ff3d):
+// a 30-link free tether with light joint damping (1e-5, the scenes'), every velocity perturbed by up
+// to 5 cm/s or rad/s, dropped 17 mm onto a floor with friction (stiff contacts: h D ~ 6x a link's
+// mass). It blew up within 0.1 s of landing (energy +164 J in one step); now its energy never rises
+// (same 1e-9 J bound per step as above) and it comes to rest.
+TEST(SoftContacts, LightlyDampedTetherDroppedWithSpinNeverGainsEnergy) {
+  FloorTether t(30, 0.3, 0, 0.017, 1e-5);
+  btMultiBody* mb = t.tether->multibody();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  btScalar* v = const_cast<btScalar*>(mb->getVelocityVector());  // Bullet has no setter for all dofs
+  for (int i = 0; i < 6 + mb->getNumDofs(); ++i) v[i] = u(rng);
+  double previous = t.TotalEnergy(), max_rise = 0;
+  for (int i = 0; i < 2000; ++i) {
+    ASSERT_TRUE(t.Step(1e-3)) << "step " << i;
+    const double e = t.TotalEnergy();
+    max_rise = std::max(max_rise, e - previous);
+    previous = e;
+  }
+  EXPECT_LT(max_rise, 1e-9);
+  EXPECT_LT(t.tether->KineticEnergy(), 1e-9);
 }
 
 // The point velocities the contacts use (BodyVelocities: omega and v of each COM in W) against the

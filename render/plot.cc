@@ -346,7 +346,8 @@ Image DrawPlot(const PlotSpec& spec) {
                      spec.y_label, kAxis, s);
   }
 
-  // legend in the top-right corner of the plot area: a line swatch and the label per series
+  // legend in the corner of the plot area that hides the fewest data pixels (top-right first on a
+  // tie): a line swatch and the label per series
   int entries = 0;
   int label_width = 0;
   for (const PlotSeries& series : spec.series) {
@@ -359,8 +360,26 @@ Image DrawPlot(const PlotSpec& spec) {
     const int pad = 3 * s;
     const int box_w = pad + swatch + pad + label_width + pad;
     const int box_h = pad + entries * line;
-    const int x0 = l.right - 4 * s - box_w;
-    const int y0 = l.top + 4 * s;
+    auto hidden = [&](int x_left, int y_top) {
+      int n = 0;
+      for (int y = std::max(y_top, 0); y <= std::min(y_top + box_h, spec.height - 1); ++y)
+        for (int x = std::max(x_left, 0); x <= std::min(x_left + box_w, spec.width - 1); ++x) {
+          const Rgb c = image.at(x, y);
+          n += !(c == kWhite) && !(c == kGrid);
+        }
+      return n;
+    };
+    const int corners[4][2] = {{l.right - 4 * s - box_w, l.top + 4 * s},
+                               {l.left + 4 * s, l.top + 4 * s},
+                               {l.right - 4 * s - box_w, l.bottom - 4 * s - box_h},
+                               {l.left + 4 * s, l.bottom - 4 * s - box_h}};
+    int best = 0, best_hidden = hidden(corners[0][0], corners[0][1]);
+    for (int c = 1; c < 4; ++c) {
+      const int h = hidden(corners[c][0], corners[c][1]);
+      if (h < best_hidden) best = c, best_hidden = h;
+    }
+    const int x0 = corners[best][0];
+    const int y0 = corners[best][1];
     for (int y = y0; y <= y0 + box_h; ++y) HLine(&image, x0, x0 + box_w, y, kWhite);
     HLine(&image, x0, x0 + box_w, y0, kLegendFrame);
     HLine(&image, x0, x0 + box_w, y0 + box_h, kLegendFrame);

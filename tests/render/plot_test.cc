@@ -172,6 +172,26 @@ TEST(Plot, LegendShowsEachLabelledSeriesColour) {
   EXPECT_EQ(ReadPng(dir + "/lateral.png").bytes(), image.bytes());
 }
 
+// Data in the top-right corner (a diagonal from bottom-left to top-right): the legend moves to the
+// first free corner (top-left) instead of hiding it.
+TEST(Plot, LegendAvoidsTheCornerWithData) {
+  PlotSpec spec;
+  spec.series = {Line("rising", {0, 1}, {0, 1}, {1, 0, 0})};
+  const Image image = DrawPlot(spec);
+  const PlotLayout l = CalcPlotLayout(spec);
+  const Rgb frame{160, 160, 160};  // the legend's frame colour (plot.cc)
+  auto count = [&](Rgb c, int x_from, int x_to) {
+    int n = 0;
+    for (int y = l.top + 1; y < l.top + 60; ++y)
+      for (int x = x_from; x < x_to; ++x) n += image.at(x, y) == c;
+    return n;
+  };
+  const int mid = (l.left + l.right) / 2;
+  EXPECT_GT(count(frame, l.left + 1, mid), 20);    // legend top-left
+  EXPECT_EQ(count(frame, mid, l.right), 0);        // not top-right
+  EXPECT_GT(count(Rgb{255, 0, 0}, mid, l.right), 20);  // where the line is drawn, unhidden
+}
+
 TEST(Plot, NanBreaksTheLineAndOutliersAreClipped) {
   PlotSpec spec;
   spec.width = 300;

@@ -255,8 +255,10 @@ bool SoftContacts::Update(const ArticulatedSolver& solver) {
     if (a.mode == Mode::kOff) continue;
     Eigen::Vector3d v_end;
     a.force = EndForce(a, solver, &v_end);
-    if (a.speculative && !(a.force.dot(a.n) > 0)) {
-      // a speculative contact that does not push by the end of the step never touched
+    if (a.speculative && (!(a.force.dot(a.n) > 0) || a.delta - h_ * a.n.dot(v_end) < 0)) {
+      // a speculative contact that does not push by the end of the step, or still has a gap then,
+      // never touched (with a large damping the damper alone would push across a gap, and the
+      // spring would pull the point toward the surface)
       a.mode = Mode::kOff;
       a.force.setZero();
       changed = true;

@@ -58,7 +58,8 @@ struct FloorTether {
 
   // A free tether (no clamp, no capsule), 20 mm links, laid straight along the floor's x (tilted
   // with it) with its axis `lift` above the surface plus its radius.
-  FloorTether(int links, double friction, double tilt, double lift, double damping = 1e-4) {
+  FloorTether(int links, double friction, double tilt, double lift, double damping = 1e-4,
+              double contact_damping = 100) {
     params.links = links;
     params.length = 0.02 * links;
     params.mass = 0.001 * links;
@@ -68,6 +69,7 @@ struct FloorTether {
     o.anchor_fixed = false;
     o.soft_contacts = true;
     o.soft_contact_boxes = {Floor(friction, tilt)};
+    o.tether_contact_damping = contact_damping;
     Eigen::Isometry3d X_WR(Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitY()));
     X_WR.translation() = X_WR.linear() * Eigen::Vector3d(-0.5 * params.length, 0, 0.5 * params.diameter + lift);
     std::string error;
@@ -158,9 +160,14 @@ TEST(SoftContacts, DroppedTetherNeverGainsEnergy) {
 // a 30-link free tether with light joint damping (1e-5, the scenes'), every velocity perturbed by up
 // to 5 cm/s or rad/s, dropped 17 mm onto a floor with friction (stiff contacts: h D ~ 6x a link's
 // mass). It blew up within 0.1 s of landing (energy +164 J in one step); now its energy never rises
-// (same 1e-9 J bound per step as above) and it comes to rest.
-TEST(SoftContacts, LightlyDampedTetherDroppedWithSpinNeverGainsEnergy) {
-  FloorTether t(30, 0.3, 0, 0.017, 1e-5);
+// (same 1e-9 J bound per step as above) and it comes to rest. Also with 10x the contact damping:
+// there a speculative contact whose damper alone pushed across a remaining gap was kept, and its
+// spring pulled the point toward the surface (+7e-5 J at the landing) until a contact had to touch
+// by the end of its step to count.
+class LightlyDampedDrop : public ::testing::TestWithParam<double> {};
+
+TEST_P(LightlyDampedDrop, TetherDroppedWithSpinNeverGainsEnergy) {
+  FloorTether t(30, 0.3, 0, 0.017, 1e-5, GetParam());
   btMultiBody* mb = t.tether->multibody();
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-0.05, 0.05);
@@ -176,6 +183,8 @@ TEST(SoftContacts, LightlyDampedTetherDroppedWithSpinNeverGainsEnergy) {
   EXPECT_LT(max_rise, 1e-9);
   EXPECT_LT(t.tether->KineticEnergy(), 1e-9);
 }
+
+INSTANTIATE_TEST_SUITE_P(ContactDamping, LightlyDampedDrop, ::testing::Values(100.0, 1000.0));
 
 // The point velocities the contacts use (BodyVelocities: omega and v of each COM in W) against the
 // finite difference of the link poses over a tiny position step. Step 1e-6 s at rates ~1: the

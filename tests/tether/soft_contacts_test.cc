@@ -95,6 +95,17 @@ struct FloorTether {
     return tether->KineticEnergy() + tether->GravityEnergy(Eigen::Vector3d(0, 0, -kG)) +
            tether->ElasticEnergy() + tether->soft_contacts()->ElasticEnergy();
   }
+  // Steps 1 ms `steps` times; the largest rise of TotalEnergy over one step, J (NaN: a step failed).
+  double MaxEnergyRise(int steps) {
+    double previous = TotalEnergy(), max_rise = 0;
+    for (int i = 0; i < steps; ++i) {
+      if (!Step(1e-3)) return std::nan("");
+      const double e = TotalEnergy();
+      max_rise = std::max(max_rise, e - previous);
+      previous = e;
+    }
+    return max_rise;
+  }
 };
 
 // Dropped 1 mm, a 20-link tether comes to rest with the floor carrying its weight (the contact
@@ -145,14 +156,7 @@ TEST(SoftContacts, TetherOnAnInclineSticksBelowTheFrictionAngleAndSlidesAbove) {
 // change, ~(mu f_n)^2 / 2k ~ 1e-10 J per contact).
 TEST(SoftContacts, DroppedTetherNeverGainsEnergy) {
   FloorTether t(10, 0.3, 0, 0.005);
-  double previous = t.TotalEnergy(), max_rise = 0;
-  for (int i = 0; i < 1000; ++i) {
-    ASSERT_TRUE(t.Step(1e-3)) << "step " << i;
-    const double e = t.TotalEnergy();
-    max_rise = std::max(max_rise, e - previous);
-    previous = e;
-  }
-  EXPECT_LT(max_rise, 1e-9);
+  EXPECT_LT(t.MaxEnergyRise(1000), 1e-9);  // NaN (a failed step) fails it too
   EXPECT_LT(t.tether->KineticEnergy(), 1e-9);  // and it came to rest
 }
 
@@ -173,14 +177,7 @@ TEST_P(LightlyDampedDrop, TetherDroppedWithSpinNeverGainsEnergy) {
   std::uniform_real_distribution<double> u(-0.05, 0.05);
   btScalar* v = const_cast<btScalar*>(mb->getVelocityVector());  // Bullet has no setter for all dofs
   for (int i = 0; i < 6 + mb->getNumDofs(); ++i) v[i] = u(rng);
-  double previous = t.TotalEnergy(), max_rise = 0;
-  for (int i = 0; i < 2000; ++i) {
-    ASSERT_TRUE(t.Step(1e-3)) << "step " << i;
-    const double e = t.TotalEnergy();
-    max_rise = std::max(max_rise, e - previous);
-    previous = e;
-  }
-  EXPECT_LT(max_rise, 1e-9);
+  EXPECT_LT(t.MaxEnergyRise(2000), 1e-9);
   EXPECT_LT(t.tether->KineticEnergy(), 1e-9);
 }
 

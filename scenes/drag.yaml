@@ -7,7 +7,7 @@
 # back ~5 mm in the first 2 s of the drag), then follows ~5 cm behind (5.0 cm on the soft contacts,
 # 4.6-4.7 cm with `--set physics.contact=bullet`), and stays there in the hold (static friction).
 # tests/sim/physics_drag_test.cc checks this for both contact models. 13 s simulated in 0.9 s
-# wall on the soft contacts (15x real time), 23 s with Bullet's contact rows.
+# wall on the soft contacts (15x real time), 23 s wall with Bullet's contact rows.
 # SI units; angles in rad.
 #
 # Shared geometry with line.yaml and sine.yaml (a test checks it): world z up; floor top at z = 0;

@@ -16,9 +16,10 @@
 // done by hand: in the COM form the rotational blocks come out of subtracting nearly equal
 // numbers. When stiff contact loads hold every link (h D ~ 6x the link's mass) the COM form with
 // dense 6x6 shifts lost ~4x per link: against a dense solve of a 30-link chain
-// (tests/tether/articulated_solve_test.cc, LongLoadedChainMatchesADenseSolve) it was off by
-// 4.5e-2 (free root) / 1.1e-4 (clamped), which blew light tethers up; the COM form with the block
-// shifts below: 3.9e-9 / 4.9e-11; this pivot form: 1.4e-11 / 6.9e-13.
+// (tests/tether/articulated_solve_test.cc, LongLoadedChainMatchesADenseSolve; |x - x_dense| /
+// |x_dense|, free root / clamped) it was off by 4.5e-2 / 1.1e-4, which blew light tethers up.
+// Either change alone removes most of it: the COM form with the block shifts below 3.9e-9 /
+// 4.9e-11, the pivot form with dense shifts 1.4e-11 / 6.9e-13; both (this file) 1.4e-11 / 6.9e-13.
 // The shift of an inertia by X = [1 0; -[r]x 1] is done in 3x3 blocks: with I = [A B; B^T C],
 //   X^T I X = [A - B [r]x + [r]x B^T - [r]x C [r]x, B + [r]x C; ., C],  X^T p = (p_r + r x p_t, p_t).
 #include "tether/articulated_solve.h"
@@ -90,12 +91,28 @@ void ArticulatedSolver::Prepare(const btMultiBody& body, const std::vector<Eigen
     s.I.setZero();
     s.I.topLeftCorner<3, 3>() = R * ToEigenVector(link.m_inertiaLocal).asDiagonal() * R.transpose();
     s.I.bottomRightCorner<3, 3>() = link.m_mass * Eigen::Matrix3d::Identity();
-    s.pivot = s.dofs == 3 && link.m_jointType == btMultibodyLink::eSpherical;
+    // the pivot form needs S = [R_J; 0] about the pivot with orthonormal joint axes R_J (Bullet's
+    // setupSpherical: the child's unit axes, bottom = top x d); other layouts take the general path
+    s.pivot = false;
+    if (s.dofs == 3 && link.m_jointType == btMultibodyLink::eSpherical) {
+      Eigen::Matrix3d axes;
+      const Eigen::Vector3d d_local = ToEigenVector(link.m_dVector);  // pivot -> COM, child frame
+      bool bottoms_match = true;
+      for (int k = 0; k < 3; ++k) {
+        axes.col(k) = ToEigenVector(link.m_axes[k].m_topVec);
+        bottoms_match = bottoms_match &&
+                        (ToEigenVector(link.m_axes[k].m_bottomVec) - axes.col(k).cross(d_local)).norm() <=
+                            1e-12 * (1 + d_local.norm());
+      }
+      s.pivot = bottoms_match && (axes.transpose() * axes - Eigen::Matrix3d::Identity()).norm() <= 1e-12;
+      if (s.pivot) {
+        s.R = R * axes;
+        s.d = R * d_local;
+      }
+    }
     const bool has_armature = i < static_cast<int>(armature.size());
     if (s.pivot) {
-      s.R = R;
-      s.d = R * ToEigenVector(link.m_dVector);  // pivot -> COM
-      s.Abar = has_armature ? Eigen::Matrix3d(R * armature[i] * R.transpose()) : Eigen::Matrix3d::Zero();
+      s.Abar = has_armature ? Eigen::Matrix3d(s.R * armature[i] * s.R.transpose()) : Eigen::Matrix3d::Zero();
     } else {
       s.S.setZero();
       for (int k = 0; k < s.dofs; ++k) {

@@ -11,7 +11,9 @@
 // shift from the parent COM P to the child COM C by r = C - P is, for motion,
 //   X = [I 0; -[r]x I]   (v_C = v_P + omega x r),   and for force X^T = [I [r]x; 0 I].
 // A link's inertia about its COM is diag(R I_body R^T, m I3). Joint dof k of link i moves it by
-// S_k = (R_i top_k, R_i bottom_k), from Bullet's m_axes (child frame, linear part at the COM).
+// S_k = (R_i top_k, R_i bottom_k), from Bullet's m_axes (child frame, linear part at the COM);
+// spherical joints with orthonormal axes (Bullet's) are solved about their pivot instead, where
+// S = [R_i axes; 0] (articulated_solve.cc: the same algebra, better conditioned).
 // Generalized coordinates follow Bullet's velocity vector: base (omega_W, v_W of the base COM),
 // then each link's dofs.
 //
@@ -40,7 +42,8 @@ class ArticulatedSolver {
   using Vec6 = Eigen::Matrix<double, 6, 1>;
   using Mat6 = Eigen::Matrix<double, 6, 6>;
 
-  // armature: per multibody link, a dofCount x dofCount symmetric block (empty entries: zero).
+  // armature: per multibody link, a dofCount x dofCount symmetric block in the joint's axes
+  // (links at index >= armature.size(): zero).
   // tau and x: 6 + body.getNumDofs() entries (Bullet's ordering). Base entries of a fixed-base body
   // are ignored in tau and zero in x. loads (may be null): per body, index multibody link + 1
   // (0 = the base), size getNumLinks() + 1.
@@ -63,7 +66,7 @@ class ArticulatedSolver {
   struct LinkScratch {
     // from Prepare
     int parent = -1, dofs = 0, dof_offset = 0;  // multibody parent, dof count, index in x
-    Mat6 I;                   // the body's own spatial inertia about its COM, W
+    Mat6 I = Mat6::Zero();    // the body's own spatial inertia about its COM, W
     Eigen::Vector3d r;        // COM of this link minus COM of its parent, W
     bool pivot = false;       // a spherical joint, solved about its pivot (articulated_solve.cc)
     Eigen::Matrix3d R, Abar;  // pivot: joint axes in W, armature in W
@@ -78,7 +81,7 @@ class ArticulatedSolver {
     Mat63 U;                  // other joints: U = IA S
     Eigen::Matrix3d Dinv;     // other joints: (S^T IA S + A)^-1
     Eigen::Vector3d u;        // other joints: tau_i - S^T pA
-    Vec6 a;                   // spatial acceleration
+    Vec6 a = Vec6::Zero();    // spatial acceleration (BodyDelta)
   };
   std::vector<LinkScratch> links_;
   LinkScratch base_;

@@ -171,7 +171,11 @@ void SoftContacts::Begin(const btMultiBody& body, double h) {
         a.roll_axis = shape.rolls ? Eigen::Vector3d::Zero() : Eigen::Vector3d(X_WB.linear() * shape.axis_B);
         a.radius = shape.radius;
         a.w_free = w_W;
-        a.delta = -d.distance;
+        // a speculative contact's spring starts at the touch (not at the gap): a spring stretched
+        // across the gap would pull the point toward the surface, and a contact switched off
+        // while the point crosses the gap within the step would let it sink unresisted (both
+        // gained energy at landings with a stiff damper); touching up to h v early is the price
+        a.delta = a.speculative ? 0.0 : -d.distance;
         a.k = shape.stiffness;
         a.c = shape.damping;
         a.mu = std::min(shape.friction, boxes_[b].friction);
@@ -255,10 +259,8 @@ bool SoftContacts::Update(const ArticulatedSolver& solver) {
     if (a.mode == Mode::kOff) continue;
     Eigen::Vector3d v_end;
     a.force = EndForce(a, solver, &v_end);
-    if (a.speculative && (!(a.force.dot(a.n) > 0) || a.delta - h_ * a.n.dot(v_end) < 0)) {
-      // a speculative contact that does not push by the end of the step, or still has a gap then,
-      // never touched (with a large damping the damper alone would push across a gap, and the
-      // spring would pull the point toward the surface)
+    if (a.speculative && !(a.force.dot(a.n) > 0)) {
+      // a speculative contact that does not push by the end of the step never touched
       a.mode = Mode::kOff;
       a.force.setZero();
       changed = true;

@@ -215,9 +215,11 @@ TEST_P(ArticulatedSolve, WithBodyLoadsSolvesMassPlusLoads) {
 // 0.67 g link: the soft contacts' default at a 1 ms step), joint armature h (C + h K) as the springs
 // give it, a 30-link chain bent by up to 0.2 rad per joint. x must match a dense LDLT solve of
 // (M + sum J^T B J + A) x = tau + sum J^T f, with M = sum J_b^T I_b J_b assembled from the body
-// Jacobians (no inversion; cond ~4e6, so the reference is good to ~1e-9). Tolerance 1e-7 of |x|.
-// The COM-form recursion (IA - U D^-1 U^T) was off by 32 % (free root) and 0.2 % (clamped) here:
-// its rounding errors grew ~4x per link; that is what blew up long and lightly damped tethers.
+// Jacobians (no inversion). Measured |x - x_dense| / |x_dense| (free / clamped): the COM-form
+// recursion with dense 6x6 shifts 4.5e-2 / 1.1e-4 (its rounding grew ~4x per link; that blew long
+// and lightly damped tethers up), the COM form with block shifts 3.9e-9 / 4.9e-11, the pivot form
+// (articulated_solve.cc) 1.4e-11 / 6.9e-13. Tolerance 1e-9: fails both COM forms (free root), with
+// room above the pivot form's 1.4e-11 for other compilers' rounding.
 TEST_P(ArticulatedSolve, LongLoadedChainMatchesADenseSolve) {
   const bool fixed = GetParam();
   testing::BareWorld bare{btVector3(0, 0, 0)};
@@ -284,7 +286,7 @@ TEST_P(ArticulatedSolve, LongLoadedChainMatchesADenseSolve) {
   ArticulatedSolver solver;
   solver.Solve(*mb, armature, tau.data(), x.data(), &loads);
   const Eigen::VectorXd ours = Eigen::Map<const Eigen::VectorXd>(x.data(), n).tail(m);
-  EXPECT_LT((ours - dense).norm(), 1e-7 * dense.norm());
+  EXPECT_LT((ours - dense).norm(), 1e-9 * dense.norm());
 }
 
 INSTANTIATE_TEST_SUITE_P(Root, ArticulatedSolve, ::testing::Values(true, false),

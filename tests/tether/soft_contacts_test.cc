@@ -165,9 +165,9 @@ TEST(SoftContacts, DroppedTetherNeverGainsEnergy) {
 // to 5 cm/s or rad/s, dropped 17 mm onto a floor with friction (stiff contacts: h D ~ 6x a link's
 // mass). It blew up within 0.1 s of landing (energy +164 J in one step); now its energy never rises
 // (same 1e-9 J bound per step as above) and it comes to rest. Also with 10x the contact damping:
-// there a speculative contact whose damper alone pushed across a remaining gap was kept, and its
-// spring pulled the point toward the surface (+7e-5 J at the landing) until a contact had to touch
-// by the end of its step to count.
+// there a speculative contact's spring, stretched across the gap, pulled the point toward the
+// surface (+6e-7 J at the landing); switching such contacts off instead let the point sink
+// unresisted (+5e-4 J); the spring now starts at the touch (soft_contacts.cc).
 class LightlyDampedDrop : public ::testing::TestWithParam<double> {};
 
 TEST_P(LightlyDampedDrop, TetherDroppedWithSpinNeverGainsEnergy) {
@@ -175,8 +175,12 @@ TEST_P(LightlyDampedDrop, TetherDroppedWithSpinNeverGainsEnergy) {
   btMultiBody* mb = t.tether->multibody();
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-0.05, 0.05);
-  btScalar* v = const_cast<btScalar*>(mb->getVelocityVector());  // Bullet has no setter for all dofs
-  for (int i = 0; i < 6 + mb->getNumDofs(); ++i) v[i] = u(rng);
+  mb->setBaseOmega(btVector3(u(rng), u(rng), u(rng)));
+  mb->setBaseVel(btVector3(u(rng), u(rng), u(rng)));
+  for (int i = 0; i < mb->getNumLinks(); ++i) {
+    const btScalar w[3] = {u(rng), u(rng), u(rng)};
+    mb->setJointVelMultiDof(i, w);
+  }
   EXPECT_LT(t.MaxEnergyRise(2000), 1e-9);
   EXPECT_LT(t.tether->KineticEnergy(), 1e-9);
 }

@@ -6,8 +6,11 @@
 #include <cmath>
 
 namespace capsim::tether {
-SphereBoxDistance DistanceSphereBox(const ContactBox& box, const Eigen::Vector3d& centre_W, double radius) {
-  const Eigen::Vector3d p_B = box.X_WB.inverse() * centre_W;
+namespace {
+// DistanceSphereBox with the box's world -> box transform given (boxes are static: once per box).
+SphereBoxDistance DistanceSphereBoxInBox(const ContactBox& box, const Eigen::Isometry3d& X_BW,
+                                         const Eigen::Vector3d& centre_W, double radius) {
+  const Eigen::Vector3d p_B = X_BW * centre_W;
   const Eigen::Vector3d& h = box.half_extents;
   const Eigen::Vector3d q = p_B.cwiseAbs() - h;
   SphereBoxDistance out;
@@ -32,11 +35,18 @@ SphereBoxDistance DistanceSphereBox(const ContactBox& box, const Eigen::Vector3d
   out.surface_point_W = box.X_WB * surface_B;
   return out;
 }
+}  // namespace
+
+SphereBoxDistance DistanceSphereBox(const ContactBox& box, const Eigen::Vector3d& centre_W, double radius) {
+  return DistanceSphereBoxInBox(box, box.X_WB.inverse(Eigen::Isometry), centre_W, radius);
+}
 
 void BodyVelocities(const btMultiBody& body, std::vector<Eigen::Matrix<double, 6, 1>>* out) {
   const int n = body.getNumLinks();
   // Bullet gives each body's (omega, v) in its own COM frame; index 0 the base, i + 1 link i
-  std::vector<btVector3> omega(n + 1), vel(n + 1);
+  thread_local std::vector<btVector3> omega, vel;  // scratch: no allocation per step
+  omega.resize(n + 1);
+  vel.resize(n + 1);
   body.compTreeLinkVelocities(omega.data(), vel.data());
   out->resize(n + 1);
   for (int i = 0; i <= n; ++i) {
@@ -88,11 +98,16 @@ SoftContacts::SoftContacts(std::vector<ContactShape> shapes, std::vector<Contact
     for (const Eigen::Vector3d& c : shape.centres_B) reach = std::max(reach, c.norm() + shape.rim_radius);
     shape_reach_.push_back(reach + shape.radius);
   }
-  for (const ContactBox& box : boxes_) box_reach_.push_back(box.half_extents.norm());
+  for (const ContactBox& box : boxes_) {
+    box_reach_.push_back(box.half_extents.norm());
+    box_inverse_.push_back(box.X_WB.inverse(Eigen::Isometry));
+  }
 }
 
-void SoftContacts::Candidates(const ContactShape& shape, const Eigen::Isometry3d& X_WB,
-                              const ContactBox& box, std::vector<Eigen::Vector3d>* centres_W) const {
+void SoftContacts::Candidates(const ContactShape& shape, const Eigen::Isometry3d& X_WB, int box_index,
+                              std::vector<Eigen::Vector3d>* centres_W) const {
+  const ContactBox& box = boxes_[box_index];
+  const Eigen::Isometry3d& X_BW = box_inverse_[box_index];
   centres_W->clear();
   if (shape.kind == ContactShape::Kind::kSpheres) {
     for (const Eigen::Vector3d& c : shape.centres_B) centres_W->push_back(X_WB * c);
@@ -106,7 +121,7 @@ void SoftContacts::Candidates(const ContactShape& shape, const Eigen::Isometry3d
   Eigen::Vector3d e1 = axis_W.unitOrthogonal(), e2 = axis_W.cross(e1);
   for (const Eigen::Vector3d& c_B : shape.centres_B) {
     const Eigen::Vector3d c = X_WB * c_B;
-    const Eigen::Vector3d n = DistanceSphereBox(box, c, 0).normal_W;
+    const Eigen::Vector3d n = DistanceSphereBoxInBox(box, X_BW, c, 0).normal_W;
     const Eigen::Vector3d n_perp = n - axis_W * axis_W.dot(n);
     const double s = n_perp.norm();
     const Eigen::Vector3d far = c + 1e6 * n;
@@ -138,7 +153,7 @@ void SoftContacts::Begin(const btMultiBody& body, double h) {
     const int count = CandidateCount(shape);
     // spheres fixed in the body are the same for every box; rim points depend on the box
     const bool per_box = shape.kind == ContactShape::Kind::kRoundedCylinder;
-    if (!per_box) Candidates(shape, X_WB, boxes_[0], &centres_);
+    if (!per_box) Candidates(shape, X_WB, 0, &centres_);
     for (int b = 0; b < nb; ++b) {
       // cull: the body's bounding sphere (about its COM, grown by what it can travel this step)
       // misses the box's bounding sphere
@@ -147,10 +162,10 @@ void SoftContacts::Begin(const btMultiBody& body, double h) {
         for (int j = 0; j < count; ++j) bristles_[key_offset_[si] + j * nb + b].touching = false;
         continue;
       }
-      if (per_box) Candidates(shape, X_WB, boxes_[b], &centres_);
+      if (per_box) Candidates(shape, X_WB, b, &centres_);
       for (int j = 0; j < count; ++j) {
         const int key = key_offset_[si] + j * nb + b;
-        const SphereBoxDistance d = DistanceSphereBox(boxes_[b], centres_[j], shape.radius);
+        const SphereBoxDistance d = DistanceSphereBoxInBox(boxes_[b], box_inverse_[b], centres_[j], shape.radius);
         Bristle& bristle = bristles_[key];
         // touching, or (speculative) closing the gap within this step at the unconstrained speed
         const Eigen::Vector3d r = (shape.rolls ? d.surface_point_W : centres_[j]) - X_WB.translation();

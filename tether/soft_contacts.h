@@ -155,7 +155,7 @@ class SoftContacts {
     bool sliding = false;      // the mode it ended the last step in
     double slide_damping = 0;  // and its damper, N s/m
   };
-  void Candidates(const ContactShape& shape, const Eigen::Isometry3d& X_WB, const ContactBox& box,
+  void Candidates(const ContactShape& shape, const Eigen::Isometry3d& X_WB, int box_index,
                   std::vector<Eigen::Vector3d>* centres_W) const;
   static int CandidateCount(const ContactShape& shape);
   Eigen::Matrix3d Impedance(const Active& a) const;  // D of the current mode
@@ -165,6 +165,7 @@ class SoftContacts {
   std::vector<ContactBox> boxes_;
   std::vector<int> key_offset_;  // per shape, into bristles_
   std::vector<double> shape_reach_, box_reach_;  // bounding-sphere radii about COM / box centre, m
+  std::vector<Eigen::Isometry3d> box_inverse_;   // per box, X_BW (world -> box)
   double h_ = 0;
   std::vector<Bristle> bristles_;  // per (shape, candidate point, box)
   std::vector<Active> active_;

@@ -287,8 +287,11 @@ bool SoftContacts::Update(const ArticulatedSolver& solver) {
     const double fn = std::max(0.0, a.force.dot(a.n));
     const Eigen::Vector3d ft = a.force - a.n * a.n.dot(a.force);
     const double D = a.c + h_ * a.k;
+    // mode changes whose effect on the force is below kForceTolerance do not ask for another
+    // pass (a point resting at zero depth has f_n ~ 1e-16 N and slides at round-off speeds; its
+    // slide damper mu f_n / |v_t| is a ratio of noise that changed on every pass)
     if (a.mode == Mode::kStick) {
-      if (ft.norm() > a.mu * fn) {
+      if (ft.norm() > a.mu * fn + kForceTolerance) {
         // outside the cone: slide, starting from the stick impedance scaled down to the cone
         a.mode = Mode::kSlide;
         a.slide_damping = D * a.mu * fn / ft.norm();
@@ -303,7 +306,8 @@ bool SoftContacts::Update(const ArticulatedSolver& solver) {
       if (wanted >= D) {
         a.mode = Mode::kStick;
         changed = true;
-      } else if (std::abs(wanted - a.slide_damping) > 0.05 * a.slide_damping) {
+      } else if (std::abs(wanted - a.slide_damping) > 0.05 * a.slide_damping &&
+                 std::abs(wanted - a.slide_damping) * vt_norm > kForceTolerance) {
         a.slide_damping = wanted;
         changed = true;
       }

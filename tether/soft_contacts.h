@@ -107,6 +107,9 @@ void BodyVelocities(const btMultiBody& body, std::vector<Eigen::Matrix<double, 6
 
 class SoftContacts {
  public:
+  // N: a stick/slide change that moves a contact force by less than this does not trigger
+  // another pass (1e-5 of a 20 mm tether link's weight, 6.7 mN)
+  static constexpr double kForceTolerance = 1e-7;
   static constexpr int kMaxPasses = 4;
 
   SoftContacts(std::vector<ContactShape> shapes, std::vector<ContactBox> boxes);

@@ -50,7 +50,9 @@ Scene StepScene(int links, bool on_floor) {
   // tether axis in line with the capsule's: the capsule on the floor (z = radius) or at the plate;
   // the tether falls onto the floor during the settling steps.
   const double z_tether = on_floor ? 0.010 : 0.020;
+  // the floor 4 m long (the scene's is 2 m): an 80-link (1.6 m) tether's root end would hang off it
   std::vector<std::string> set = {
+      "floor.size=[4.0, 2.0, 0.1]",
       "tether.links=" + std::to_string(links), "tether.length=" + std::to_string(length),
       "tether.anchor.position=[" + std::to_string(0.189 - length) + ", 0.0, " + std::to_string(z_tether) + "]"};
   if (on_floor) {

@@ -63,10 +63,33 @@ Vec6 ShiftedForce(const Vec6& p, const Eigen::Vector3d& r) {
 
 }  // namespace
 
+void ArticulatedSolver::CacheJointLayout(const btMultiBody& body) {
+  // the pivot form needs S = [R_J; 0] about the pivot with orthonormal joint axes R_J (Bullet's
+  // setupSpherical: the child's unit axes, bottom = top x d); other layouts take the general path.
+  // Constant for a body: checked once, not every step.
+  layout_body_ = &body;
+  layout_.assign(body.getNumLinks(), JointLayout{});
+  for (int i = 0; i < body.getNumLinks(); ++i) {
+    const btMultibodyLink& link = body.getLink(i);
+    if (link.m_dofCount != 3 || link.m_jointType != btMultibodyLink::eSpherical) continue;
+    JointLayout& j = layout_[i];
+    j.d_local = ToEigenVector(link.m_dVector);  // pivot -> COM, child frame
+    bool bottoms_match = true;
+    for (int k = 0; k < 3; ++k) {
+      j.axes.col(k) = ToEigenVector(link.m_axes[k].m_topVec);
+      bottoms_match = bottoms_match &&
+                      (ToEigenVector(link.m_axes[k].m_bottomVec) - j.axes.col(k).cross(j.d_local)).norm() <=
+                          1e-12 * (1 + j.d_local.norm());
+    }
+    j.pivot = bottoms_match && (j.axes.transpose() * j.axes - Eigen::Matrix3d::Identity()).norm() <= 1e-12;
+  }
+}
+
 void ArticulatedSolver::Prepare(const btMultiBody& body, const std::vector<Eigen::Matrix3d>& armature) {
   const int n = body.getNumLinks();
   links_.resize(n);
   fixed_ = body.hasFixedBase();
+  if (layout_body_ != &body || static_cast<int>(layout_.size()) != n) CacheJointLayout(body);
 
   // base: inertia about its COM in world axes
   const btTransform X_WB = body.getBaseWorldTransform();
@@ -93,22 +116,10 @@ void ArticulatedSolver::Prepare(const btMultiBody& body, const std::vector<Eigen
     s.I.bottomRightCorner<3, 3>() = link.m_mass * Eigen::Matrix3d::Identity();
     // the pivot form needs S = [R_J; 0] about the pivot with orthonormal joint axes R_J (Bullet's
     // setupSpherical: the child's unit axes, bottom = top x d); other layouts take the general path
-    s.pivot = false;
-    if (s.dofs == 3 && link.m_jointType == btMultibodyLink::eSpherical) {
-      Eigen::Matrix3d axes;
-      const Eigen::Vector3d d_local = ToEigenVector(link.m_dVector);  // pivot -> COM, child frame
-      bool bottoms_match = true;
-      for (int k = 0; k < 3; ++k) {
-        axes.col(k) = ToEigenVector(link.m_axes[k].m_topVec);
-        bottoms_match = bottoms_match &&
-                        (ToEigenVector(link.m_axes[k].m_bottomVec) - axes.col(k).cross(d_local)).norm() <=
-                            1e-12 * (1 + d_local.norm());
-      }
-      s.pivot = bottoms_match && (axes.transpose() * axes - Eigen::Matrix3d::Identity()).norm() <= 1e-12;
-      if (s.pivot) {
-        s.R = R * axes;
-        s.d = R * d_local;
-      }
+    s.pivot = layout_[i].pivot;
+    if (s.pivot) {
+      s.R = R * layout_[i].axes;
+      s.d = R * layout_[i].d_local;
     }
     const bool has_armature = i < static_cast<int>(armature.size());
     if (s.pivot) {

@@ -86,6 +86,16 @@ class ArticulatedSolver {
   std::vector<LinkScratch> links_;
   LinkScratch base_;
   bool fixed_ = true;
+  // per link, whether its joint is solved about the pivot, and its axes and pivot -> COM in the
+  // child frame; cached for layout_body_ (a body's joints do not change)
+  struct JointLayout {
+    bool pivot = false;
+    Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d d_local = Eigen::Vector3d::Zero();
+  };
+  void CacheJointLayout(const btMultiBody& body);
+  std::vector<JointLayout> layout_;
+  const btMultiBody* layout_body_ = nullptr;
 };
 
 }  // namespace capsim::tether

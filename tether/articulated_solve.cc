@@ -61,34 +61,87 @@ Vec6 ShiftedForce(const Vec6& p, const Eigen::Vector3d& r) {
   return out;
 }
 
+// The pivot form needs S = [R_J; 0] about the pivot with orthonormal joint axes R_J (Bullet's
+// setupSpherical: the child's unit axes, bottom = top x d); other layouts take the general path.
+bool PivotLayout(const btMultibodyLink& link, Eigen::Matrix3d* axes, Eigen::Vector3d* d_local) {
+  if (link.m_dofCount != 3 || link.m_jointType != btMultibodyLink::eSpherical) return false;
+  *d_local = ToEigenVector(link.m_dVector);  // pivot -> COM, child frame
+  bool bottoms_match = true;
+  for (int k = 0; k < 3; ++k) {
+    axes->col(k) = ToEigenVector(link.m_axes[k].m_topVec);
+    bottoms_match = bottoms_match && (ToEigenVector(link.m_axes[k].m_bottomVec) - axes->col(k).cross(*d_local)).norm() <=
+                                         1e-12 * (1 + d_local->norm());
+  }
+  return bottoms_match && (axes->transpose() * *axes - Eigen::Matrix3d::Identity()).norm() <= 1e-12;
+}
+
 }  // namespace
 
 void ArticulatedSolver::CacheJointLayout(const btMultiBody& body) {
-  // the pivot form needs S = [R_J; 0] about the pivot with orthonormal joint axes R_J (Bullet's
-  // setupSpherical: the child's unit axes, bottom = top x d); other layouts take the general path.
-  // Constant for a body: checked once, not every step.
+  // constant for a body: checked once, not every step
   layout_body_ = &body;
   layout_.assign(body.getNumLinks(), JointLayout{});
-  for (int i = 0; i < body.getNumLinks(); ++i) {
-    const btMultibodyLink& link = body.getLink(i);
-    if (link.m_dofCount != 3 || link.m_jointType != btMultibodyLink::eSpherical) continue;
-    JointLayout& j = layout_[i];
-    j.d_local = ToEigenVector(link.m_dVector);  // pivot -> COM, child frame
-    bool bottoms_match = true;
-    for (int k = 0; k < 3; ++k) {
-      j.axes.col(k) = ToEigenVector(link.m_axes[k].m_topVec);
-      bottoms_match = bottoms_match &&
-                      (ToEigenVector(link.m_axes[k].m_bottomVec) - j.axes.col(k).cross(j.d_local)).norm() <=
-                          1e-12 * (1 + j.d_local.norm());
+  for (int i = 0; i < body.getNumLinks(); ++i)
+    layout_[i].pivot = PivotLayout(body.getLink(i), &layout_[i].axes, &layout_[i].d_local);
+}
+
+bool ArticulatedSolver::CanSolveMotion(const btMultiBody& body) {
+  Eigen::Matrix3d axes;
+  Eigen::Vector3d d;
+  for (int i = 0; i < body.getNumLinks(); ++i)
+    if (body.getLink(i).m_dofCount != 0 && !PivotLayout(body.getLink(i), &axes, &d)) return false;
+  return true;
+}
+
+void ArticulatedSolver::PrepareMotion(const Motion& motion) {
+  const double h = motion.h;
+  const std::vector<Vec6>& v = *motion.velocities;
+  const std::vector<Vec6>& w = *motion.wrenches;
+  auto bias_force = [&](const LinkScratch& s, int index) {
+    const Eigen::Vector3d omega = v[index].head<3>();
+    Vec6 p;
+    p.head<3>() = omega.cross(s.I.topLeftCorner<3, 3>() * omega) - w[index].head<3>();
+    p.tail<3>() = -w[index].tail<3>();
+    return Vec6(h * p);
+  };
+  base_.p_motion = fixed_ ? Vec6::Zero() : bias_force(base_, 0);
+  base_.kappa.setZero();  // the base's own velocity is J_0 v: no Jdot
+  for (int i = 0; i < static_cast<int>(links_.size()); ++i) {
+    LinkScratch& s = links_[i];
+    s.p_motion = bias_force(s, i + 1);
+    const Eigen::Vector3d omega_parent = v[s.parent + 1].head<3>(), omega = v[i + 1].head<3>();
+    if (s.pivot) {
+      // the rigid-body accelerations at zero joint acceleration: the pivot as a point of the
+      // parent, the child's rotation (d/dt (R u) = R u' + omega x R u, and omega x omega_rel =
+      // omega_parent x omega_rel) and its COM as a point of the child
+      const Eigen::Vector3d r_pivot = s.r - s.d;
+      s.c_r = h * omega_parent.cross(omega_parent.cross(r_pivot));
+      s.c_w = h * omega_parent.cross(omega - omega_parent);
+      s.c_d = h * omega.cross(omega.cross(s.d));
+    } else {
+      s.c_r = h * omega_parent.cross(omega_parent.cross(s.r));  // a fixed joint (CanSolveMotion)
+      s.c_w.setZero();
+      s.c_d.setZero();
     }
-    j.pivot = bottoms_match && (j.axes.transpose() * j.axes - Eigen::Matrix3d::Identity()).norm() <= 1e-12;
+    // kappa = h Jdot v, the forward pass below at x = 0 (parents come first)
+    const Vec6& kp = s.parent < 0 ? base_.kappa : links_[s.parent].kappa;
+    if (s.pivot) {
+      const Eigen::Vector3d k_pivot = kp.tail<3>() - (s.r - s.d).cross(kp.head<3>()) + s.c_r;
+      s.kappa.head<3>() = kp.head<3>() + s.c_w;
+      s.kappa.tail<3>() = k_pivot + s.kappa.head<3>().cross(s.d) + s.c_d;
+    } else {
+      s.kappa.head<3>() = kp.head<3>();
+      s.kappa.tail<3>() = kp.tail<3>() - s.r.cross(kp.head<3>()) + s.c_r;
+    }
   }
+  motion_ = true;
 }
 
 void ArticulatedSolver::Prepare(const btMultiBody& body, const std::vector<Eigen::Matrix3d>& armature) {
   const int n = body.getNumLinks();
   links_.resize(n);
   fixed_ = body.hasFixedBase();
+  motion_ = false;
   if (layout_body_ != &body || static_cast<int>(layout_.size()) != n) CacheJointLayout(body);
 
   // base: inertia about its COM in world axes
@@ -114,8 +167,6 @@ void ArticulatedSolver::Prepare(const btMultiBody& body, const std::vector<Eigen
     s.I.setZero();
     s.I.topLeftCorner<3, 3>() = R * ToEigenVector(link.m_inertiaLocal).asDiagonal() * R.transpose();
     s.I.bottomRightCorner<3, 3>() = link.m_mass * Eigen::Matrix3d::Identity();
-    // the pivot form needs S = [R_J; 0] about the pivot with orthonormal joint axes R_J (Bullet's
-    // setupSpherical: the child's unit axes, bottom = top x d); other layouts take the general path
     s.pivot = layout_[i].pivot;
     if (s.pivot) {
       s.R = R * layout_[i].axes;
@@ -141,12 +192,17 @@ void ArticulatedSolver::Solve(const double* tau, double* x, const std::vector<Bo
   // body needs, at zero velocity) of its bias force, before the tip-to-root pass folds it in.
   auto start = [&](LinkScratch& s, int index) {
     s.IA = s.I;
-    s.pA.setZero();
+    if (motion_)
+      s.pA = s.p_motion;
+    else
+      s.pA.setZero();
     if (!loads || index >= static_cast<int>(loads->size())) return;
     const BodyLoad& load = (*loads)[index];
     if (!load.active) return;
     s.IA += load.inertia;
     s.pA -= load.force;
+    // the load's impedance acts on J_b x = a - kappa (BodyDelta), not on the acceleration a
+    if (motion_) s.pA -= load.inertia * s.kappa;
   };
   start(base_, 0);
   if (!fixed_)
@@ -160,11 +216,14 @@ void ArticulatedSolver::Solve(const double* tau, double* x, const std::vector<Bo
     LinkScratch& parent = s.parent < 0 ? base_ : links_[s.parent];
     if (s.pivot) {
       const Mat6 IP = ShiftedInertia(s.IA, s.d);  // about the pivot
-      const Vec6 pP = ShiftedForce(s.pA, s.d);
+      // with motion: the COM's centripetal acceleration about the pivot as a bias, and the
+      // rotation's velocity product c_w as an armature force (both enter only as IA c, A c)
+      const Vec6 pP = ShiftedForce(motion_ ? Vec6(s.pA + s.IA.rightCols<3>() * s.c_d) : s.pA, s.d);
       const Eigen::Matrix3d Irr = IP.topLeftCorner<3, 3>();
       s.Irt = IP.topRightCorner<3, 3>();
       s.G = (Irr + s.Abar).inverse();
       s.tau_W = s.R * Eigen::Vector3d(tau[s.dof_offset], tau[s.dof_offset + 1], tau[s.dof_offset + 2]);
+      if (motion_) s.tau_W += s.Abar * s.c_w;
       s.p_rot = pP.head<3>();
       const Eigen::Matrix3d AG = s.Abar * s.G;
       const Eigen::Matrix3d Arr = AG * Irr;
@@ -178,6 +237,7 @@ void ArticulatedSolver::Solve(const double* tau, double* x, const std::vector<Bo
       Vec6 pa;
       pa.head<3>() = AG * s.p_rot + Irr * (s.G * s.tau_W);
       pa.tail<3>() = pP.tail<3>() + s.Irt.transpose() * (s.G * (s.tau_W - s.p_rot));
+      if (motion_) pa += Ia.rightCols<3>() * s.c_r;
       const Eigen::Vector3d r_pivot = s.r - s.d;  // parent COM -> pivot
       AddShiftedInertia(Ia, r_pivot, &parent.IA);
       parent.pA += ShiftedForce(pa, r_pivot);
@@ -199,6 +259,7 @@ void ArticulatedSolver::Solve(const double* tau, double* x, const std::vector<Bo
       Ia -= UDinv * s.U.transpose();
       pa += UDinv * s.u;
     }
+    if (motion_) pa += Ia.rightCols<3>() * s.c_r;  // fixed joints only (CanSolveMotion)
     AddShiftedInertia(Ia, s.r, &parent.IA);
     parent.pA += ShiftedForce(pa, s.r);
   }
@@ -220,22 +281,29 @@ void ArticulatedSolver::Solve(const double* tau, double* x, const std::vector<Bo
     if (s.pivot) {
       const Eigen::Vector3d w_parent = parent.a.head<3>();
       // the pivot's acceleration (from the parent's COM: v_P = v_parent + omega x (s.r - d))
-      const Eigen::Vector3d v_pivot = parent.a.tail<3>() - (s.r - s.d).cross(w_parent);
+      Eigen::Vector3d v_pivot = parent.a.tail<3>() - (s.r - s.d).cross(w_parent);
+      if (motion_) v_pivot += s.c_r;
       const Eigen::Vector3d w = s.G * (s.Abar * w_parent + s.tau_W - s.p_rot - s.Irt * v_pivot);
-      const Eigen::Vector3d qdd = s.R.transpose() * (w - w_parent);
+      const Eigen::Vector3d qdd = s.R.transpose() * (motion_ ? Eigen::Vector3d(w - w_parent - s.c_w) : Eigen::Vector3d(w - w_parent));
       for (int k = 0; k < 3; ++k) x[s.dof_offset + k] = qdd[k];
       s.a.head<3>() = w;
       s.a.tail<3>() = v_pivot + w.cross(s.d);
+      if (motion_) s.a.tail<3>() += s.c_d;
       continue;
     }
     Vec6 a = parent.a;
     a.tail<3>() -= s.r.cross(parent.a.head<3>());  // v_C = v_P + omega x r = v_P - r x omega
+    if (motion_) a.tail<3>() += s.c_r;
     if (m > 0) {
       const Eigen::Vector3d qdd = s.Dinv * (s.u - s.U.transpose() * a);
       for (int k = 0; k < m; ++k) x[s.dof_offset + k] = qdd[k];
       a += s.S * qdd;
     }
     s.a = a;
+  }
+  if (motion_) {  // BodyDelta: J_b x
+    base_.a -= base_.kappa;
+    for (LinkScratch& s : links_) s.a -= s.kappa;
   }
 }
 

@@ -55,10 +55,30 @@ class ArticulatedSolver {
   // The same in two parts, for several solves at one pose (the soft contacts' passes): the body's
   // geometry, inertias and armature at its cached pose, then any number of solves with it.
   void Prepare(const btMultiBody& body, const std::vector<Eigen::Matrix3d>& armature);
+
+  // The body's motion over a step h, for a velocity update in the same solve (the articulated
+  // solve of a whole backward-Euler step, instead of Bullet's pass for v_free followed by ours):
+  // with it, the following Solves return x with
+  //   (M + A + sum J^T B J) x = tau + sum J^T f + h (Q_applied - C(q, v) v),
+  // C v the Coriolis, centrifugal and gyroscopic terms at the body velocities v, Q_applied the
+  // generalized force of the applied wrenches. velocities and wrenches: per body, index link + 1
+  // (0 = the base), (omega, v of the COM) and (torque about the COM, force), world axes. Joint
+  // torques are not read: they belong in tau. Only for bodies where CanSolveMotion holds.
+  struct Motion {
+    const std::vector<Vec6>* velocities = nullptr;
+    const std::vector<Vec6>* wrenches = nullptr;
+    double h = 0;
+  };
+  void PrepareMotion(const Motion& motion);
+  // Clears the motion terms: Solves are at zero velocity and without applied wrenches again.
+  void ClearMotion() { motion_ = false; }
+  // Whether PrepareMotion supports the body: every joint spherical (in Bullet's layout) or fixed.
+  static bool CanSolveMotion(const btMultiBody& body);
   void Solve(const double* tau, double* x, const std::vector<BodyLoad>* loads = nullptr);
 
   // Spatial velocity change (omega, v of the COM, world axes) of multibody link `link` (-1: the
-  // base) in the last Solve's x: J_b x.
+  // base) in the last Solve's x: J_b x (with motion too: the body velocity J_b (v + x) at this
+  // pose, which is what the loads' impedance B acts on).
   const Vec6& BodyDelta(int link) const { return link < 0 ? base_.a : links_[link].a; }
 
  private:
@@ -73,6 +93,12 @@ class ArticulatedSolver {
     Eigen::Vector3d d;        // pivot: pivot -> COM, W
     Mat63 S;                  // other joints: motion subspace (first dofCount columns used)
     Eigen::Matrix3d armature; // other joints: the dofCount block
+    // from PrepareMotion, each times h: the bias force (omega x I omega - applied wrench) and the
+    // velocity-product accelerations (pivot: of the pivot from the parent, c_r; of the child's
+    // rotation, c_w = omega_parent x omega_rel; of its COM about the pivot, c_d; fixed: c_r only)
+    Vec6 p_motion = Vec6::Zero();
+    Eigen::Vector3d c_r = Eigen::Vector3d::Zero(), c_w = Eigen::Vector3d::Zero(), c_d = Eigen::Vector3d::Zero();
+    Vec6 kappa = Vec6::Zero();  // h Jdot v: the body's acceleration at x = 0, times h
     // per Solve
     Mat6 IA;                  // articulated inertia about the COM
     Vec6 pA;                  // articulated bias force
@@ -86,6 +112,7 @@ class ArticulatedSolver {
   std::vector<LinkScratch> links_;
   LinkScratch base_;
   bool fixed_ = true;
+  bool motion_ = false;  // PrepareMotion since the last Prepare
   // per link, whether its joint is solved about the pivot, and its axes and pivot -> COM in the
   // child frame; cached for layout_body_ (a body's joints do not change)
   struct JointLayout {

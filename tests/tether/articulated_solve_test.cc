@@ -289,6 +289,161 @@ TEST_P(ArticulatedSolve, LongLoadedChainMatchesADenseSolve) {
   EXPECT_LT((ours - dense).norm(), 1e-9 * dense.norm());
 }
 
+// The body in motion (PrepareMotion): the solve of a whole step must be Bullet's own velocity
+// update, v_free - v = h M^-1 (Q_applied + tau_joint - C(q, v) v), which
+// computeAccelerationsArticulatedBodyAlgorithmMultiDof(h) applies (the Coriolis, centrifugal and
+// gyroscopic terms in Bullet's spatial form, ours in classical COM accelerations: an independent
+// derivation). Joint speeds up to 3 rad/s (the centripetal terms are then ~0.2 m/s^2 on 37 mm
+// links, against ~1.5 m/s^2 from the forces), forces ~1 mN on 0.7 g links. Same tolerance as above.
+struct MotionCase {
+  bool moving, pushed;
+};
+
+void SetRandomMotion(btMultiBody* mb, const MotionCase& m, unsigned seed, std::vector<double>* joint_torque) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const int n = 6 + mb->getNumDofs();
+  std::vector<double> v(n, 0.0);
+  for (int i = 0; i < n; ++i) v[i] = m.moving ? (i < 6 ? 0.5 : 3.0) * u(rng) : 0;
+  SetVelocity(mb, v);
+  joint_torque->assign(n, 0.0);
+  mb->clearForcesAndTorques();
+  if (!m.pushed) return;
+  auto vec = [&](double scale) { return btVector3(scale * u(rng), scale * u(rng), scale * u(rng)); };
+  if (!mb->hasFixedBase()) {
+    mb->addBaseForce(vec(1e-3));
+    mb->addBaseTorque(vec(1e-5));
+  }
+  for (int i = 0; i < mb->getNumLinks(); ++i) {
+    mb->addLinkForce(i, vec(1e-3));
+    mb->addLinkTorque(i, vec(1e-5));
+    for (int k = 0; k < 3; ++k) {
+      const double t = 1e-5 * u(rng);
+      mb->addJointTorqueMultiDof(i, k, t);
+      (*joint_torque)[6 + mb->getLink(i).m_dofOffset + k] = t;
+    }
+  }
+}
+
+// The applied wrenches Bullet holds, per body (index link + 1), (torque, force) about the COM.
+std::vector<Eigen::Matrix<double, 6, 1>> AppliedWrenches(const btMultiBody& mb) {
+  std::vector<Eigen::Matrix<double, 6, 1>> w(mb.getNumLinks() + 1);
+  w[0] << ToEigenVector(mb.getBaseTorque()), ToEigenVector(mb.getBaseForce());
+  for (int i = 0; i < mb.getNumLinks(); ++i) w[i + 1] << ToEigenVector(mb.getLinkTorque(i)), ToEigenVector(mb.getLinkForce(i));
+  return w;
+}
+
+// x = our one-solve velocity change over h with the body's current motion and wrenches.
+std::vector<double> MotionSolve(btMultiBody* mb, ArticulatedSolver* solver, double h,
+                                const std::vector<double>& joint_torque,
+                                const std::vector<Eigen::Matrix3d>& armature = {},
+                                const std::vector<BodyLoad>* loads = nullptr, std::vector<double> tau = {}) {
+  const int n = 6 + mb->getNumDofs();
+  std::vector<Eigen::Matrix<double, 6, 1>> velocities;
+  BodyVelocities(*mb, &velocities);
+  const std::vector<Eigen::Matrix<double, 6, 1>> wrenches = AppliedWrenches(*mb);
+  if (tau.empty()) tau.assign(n, 0.0);
+  for (int i = 0; i < n; ++i) tau[i] += h * joint_torque[i];
+  solver->Prepare(*mb, armature);
+  solver->PrepareMotion({&velocities, &wrenches, h});
+  std::vector<double> x(n);
+  solver->Solve(tau.data(), x.data(), loads);
+  return x;
+}
+
+TEST_P(ArticulatedSolve, InMotionEqualsBulletsVelocityUpdate) {
+  const bool fixed = GetParam();
+  Chain c(8, fixed);
+  btMultiBody* mb = c.tether->multibody();
+  ASSERT_TRUE(ArticulatedSolver::CanSolveMotion(*mb));
+  const int n = 6 + mb->getNumDofs();
+  const double h = 1e-3;
+  for (const MotionCase m : {MotionCase{true, false}, MotionCase{false, true}, MotionCase{true, true}}) {
+    SCOPED_TRACE(std::string(m.moving ? "moving" : "at rest") + (m.pushed ? ", pushed" : ""));
+    std::vector<double> joint_torque;
+    SetRandomMotion(mb, m, 21, &joint_torque);
+    const std::vector<double> v0(mb->getVelocityVector(), mb->getVelocityVector() + n);
+    ArticulatedSolver solver;
+    const std::vector<double> x = MotionSolve(mb, &solver, h, joint_torque);
+    mb->computeAccelerationsArticulatedBodyAlgorithmMultiDof(h, c.r, c.v, c.m, false, false, false);
+    std::vector<double> ref(n);
+    for (int i = 0; i < n; ++i) ref[i] = mb->getVelocityVector()[i] - v0[i];
+    SetVelocity(mb, v0);
+    const double scale = MaxAbs(ref);
+    ASSERT_GT(scale, 1e-6);
+    for (int i = 0; i < n; ++i) EXPECT_NEAR(x[i], ref[i], kRelTol * scale) << "dof " << i;
+    if (m.moving) {  // the velocity terms matter: at rest the same state gives another answer
+      std::vector<double> zero(n, 0.0), jt;
+      SetVelocity(mb, zero);
+      ArticulatedSolver still;
+      const std::vector<double> x_still = MotionSolve(mb, &still, h, joint_torque);
+      SetVelocity(mb, v0);
+      double diff = 0;
+      for (int i = 0; i < n; ++i) diff = std::max(diff, std::abs(x_still[i] - x[i]));
+      EXPECT_GT(diff, 0.05 * scale);
+    }
+  }
+  // and a fresh Prepare drops the motion: back to the zero-velocity solve
+  ArticulatedSolver solver;
+  std::vector<double> joint_torque;
+  SetRandomMotion(mb, {true, true}, 22, &joint_torque);
+  MotionSolve(mb, &solver, h, joint_torque);
+  const std::vector<double> tau = RandomForce(n, fixed, 23);
+  std::vector<double> x(n);
+  solver.Solve(*mb, {}, tau.data(), x.data());
+  const std::vector<double> ref = c.BulletMinv(tau);
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(x[i], ref[i], kRelTol * MaxAbs(ref)) << "dof " << i;
+}
+
+// Motion together with armature, Cartesian loads and tau: x must satisfy
+// (M + A + sum J^T B J) x = tau + sum J^T f + h (Q - C v), checked through Bullet's M^-1 as
+// x = M^-1 (tau + sum J^T (f - B J x) - A x) + y, y = h M^-1 (Q - C v) the motion-only solve
+// (equal to Bullet's update, the test above).
+TEST_P(ArticulatedSolve, InMotionWithArmatureAndLoads) {
+  const bool fixed = GetParam();
+  Chain c(8, fixed);
+  btMultiBody* mb = c.tether->multibody();
+  const int n = 6 + mb->getNumDofs();
+  const double h = 1e-3;
+  const std::vector<Eigen::MatrixXd> J = BodyJacobians(mb);
+  std::vector<Eigen::Matrix3d> A(mb->getNumLinks());
+  for (int i = 0; i < mb->getNumLinks(); ++i) A[i] = Eigen::Vector3d(5e-7, 1e-6, 1e-6).asDiagonal();
+  std::vector<BodyLoad> loads(mb->getNumLinks() + 1);
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (size_t b = 0; b < loads.size(); ++b) {
+    Eigen::Matrix<double, 3, 6> Jp;
+    const Eigen::Vector3d r(0.005 * u(rng), 0.005 * u(rng), 0.005 * u(rng));
+    Jp << -Skew(r), Eigen::Matrix3d::Identity();
+    loads[b].inertia = Jp.transpose() * (2e-3 * Eigen::Matrix3d::Identity()) * Jp;
+    for (int k = 0; k < 6; ++k) loads[b].force[k] = 1e-6 * u(rng);
+    loads[b].active = true;
+  }
+  std::vector<double> joint_torque;
+  SetRandomMotion(mb, {true, true}, 33, &joint_torque);
+  const std::vector<double> tau = RandomForce(n, fixed, 34);
+  ArticulatedSolver solver;
+  const std::vector<double> y = MotionSolve(mb, &solver, h, joint_torque);
+  const std::vector<double> x = MotionSolve(mb, &solver, h, joint_torque, A, &loads, tau);
+  const Eigen::Map<const Eigen::VectorXd> xv(x.data(), n);
+  Eigen::VectorXd rhs = Eigen::Map<const Eigen::VectorXd>(tau.data(), n);
+  for (size_t b = 0; b < loads.size(); ++b) {
+    if (b == 0 && fixed) continue;
+    rhs += J[b].transpose() * (loads[b].force - loads[b].inertia * (J[b] * xv));
+  }
+  for (int i = 0; i < mb->getNumLinks(); ++i) {
+    const int o = 6 + mb->getLink(i).m_dofOffset;
+    rhs.segment<3>(o) -= A[i] * xv.segment<3>(o);
+  }
+  const std::vector<double> back = c.BulletMinv(std::vector<double>(rhs.data(), rhs.data() + n));
+  const double scale = MaxAbs(x);
+  ASSERT_GT(scale, 0);
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(back[i] + y[i], x[i], kRelTol * scale) << "dof " << i;
+  // BodyDelta is J_b x in motion too
+  for (int link = -1; link < mb->getNumLinks(); ++link)
+    EXPECT_LT((solver.BodyDelta(link) - J[link + 1] * xv).norm(), kRelTol * scale + 1e-15) << "body " << link;
+}
+
 INSTANTIATE_TEST_SUITE_P(Root, ArticulatedSolve, ::testing::Values(true, false),
                          [](const auto& info) { return info.param ? "Clamped" : "Free"; });
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include <bullet/BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>  // BT_USE_VIRTUAL_CLEARFORCES_AND_GRAVITY
 #include <bullet/BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
 namespace capsim::tether {
@@ -68,11 +69,35 @@ void JointSprings::ApplyExplicitTorques() {
 
 void JointSprings::ApplyImplicitStep(double h) {
   if (mode_ != SpringMode::kImplicit || !(h > 0)) return;
+  SolveStep(h, false);
+}
+
+bool JointSprings::CanApplyWholeStep() const {
+  if (mode_ != SpringMode::kImplicit || m_bodyA->getBaseCollider()) return false;
+  for (int i = 0; i < m_bodyA->getNumLinks(); ++i)
+    if (m_bodyA->getLink(i).m_collider) return false;
+  if (solvable_motion_ < 0)
+    solvable_motion_ = ArticulatedSolver::CanSolveMotion(*m_bodyA) ? 1 : 0;
+  return solvable_motion_ == 1;
+}
+
+// the applied forces include the weights only if Bullet adds gravity before solveExternalForces
+#ifndef BT_USE_VIRTUAL_CLEARFORCES_AND_GRAVITY
+#error "JointSprings::ApplyWholeStep expects gravity in the link forces (btMultiBodyDynamicsWorld::applyGravity)"
+#endif
+
+void JointSprings::ApplyWholeStep(double h) {
+  if (!(h > 0)) return;
+  SolveStep(h, true);
+}
+
+void JointSprings::SolveStep(double h, bool whole) {
   const int ndof = 6 + m_bodyA->getNumDofs();
+  const int n = m_bodyA->getNumLinks();
   tau_.assign(ndof, 0);
   dv_.assign(ndof, 0);
-  armature_.assign(m_bodyA->getNumLinks(), Eigen::Matrix3d::Zero());
-  const btScalar* velocity = m_bodyA->getVelocityVector();  // v_free
+  armature_.assign(n, Eigen::Matrix3d::Zero());
+  const btScalar* velocity = m_bodyA->getVelocityVector();  // v_free, or v for the whole step
   for (const ElasticJoint& j : joints_) {
     const int offset = 6 + m_bodyA->getLink(j.link).m_dofOffset;
     const Eigen::Vector3d theta = JointRotationVector(m_bodyA->getJointPosMultiDof(j.link));
@@ -84,15 +109,41 @@ void JointSprings::ApplyImplicitStep(double h) {
     armature_[j.link] = h * J.transpose() * ch.asDiagonal() * J;
     for (int k = 0; k < 3; ++k) tau_[offset + k] = h * tau[k];
   }
+  ArticulatedSolver::Motion motion;
+  if (whole) {
+    // what Bullet's pass would have applied: the joint torques, and per body its applied wrench
+    // (torque about the COM, force; the weight included), world axes
+    for (int i = 0; i < n; ++i) {
+      const btScalar* t = m_bodyA->getJointTorqueMultiDof(i);
+      const int offset = 6 + m_bodyA->getLink(i).m_dofOffset;
+      for (int k = 0; k < m_bodyA->getLink(i).m_dofCount; ++k) tau_[offset + k] += h * t[k];
+    }
+    wrenches_.resize(n + 1);
+    wrenches_[0] << ToEigenVector(m_bodyA->getBaseTorque()), ToEigenVector(m_bodyA->getBaseForce());
+    for (int i = 0; i < n; ++i)
+      wrenches_[i + 1] << ToEigenVector(m_bodyA->getLinkTorque(i)), ToEigenVector(m_bodyA->getLinkForce(i));
+    motion.wrenches = &wrenches_;
+    motion.h = h;
+  }
   if (!contacts_) {
-    solver_.Solve(*m_bodyA, armature_, tau_.data(), dv_.data());
+    solver_.Prepare(*m_bodyA, armature_);
+    if (whole) {
+      BodyVelocities(*m_bodyA, &velocities_);
+      motion.velocities = &velocities_;
+      solver_.PrepareMotion(motion);
+    }
+    solver_.Solve(tau_.data(), dv_.data());
   } else {
     // springs and contacts in one backward-Euler solve; a contact that starts or stops sliding
     // changes the load, so solve again (each pass O(links); soft_contacts.h)
     contacts_->Begin(*m_bodyA, h);
     solver_.Prepare(*m_bodyA, armature_);  // the pose is the same for every pass
+    if (whole) {
+      motion.velocities = &contacts_->body_velocities();
+      solver_.PrepareMotion(motion);
+    }
     do {
-      loads_.assign(m_bodyA->getNumLinks() + 1, BodyLoad{});
+      loads_.assign(n + 1, BodyLoad{});
       contacts_->AddLoads(&loads_);
       solver_.Solve(tau_.data(), dv_.data(), &loads_);
     } while (contacts_->Update(solver_));

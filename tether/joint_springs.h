@@ -76,6 +76,18 @@ class JointSprings : public btMultiBodyConstraint {
   // kImplicit: the backward-Euler velocity change for a step h, applied to the body's velocities;
   // call after the unconstrained velocity update (see above). Other modes: no-op.
   void ApplyImplicitStep(double h);
+  // kImplicit, instead of Bullet's own pass and ApplyImplicitStep: the whole velocity update of a
+  // step h in one articulated solve, from the velocities at the start of the step: the applied
+  // forces, torques and joint torques Bullet holds (gravity among them: Bullet 3.24's
+  // btMultiBodyDynamicsWorld adds it in applyGravity, before, and clears them after the step),
+  // the Coriolis and gyroscopic terms, the springs and the soft contacts:
+  //   (M + h H + contacts) (v+ - v) = h (Q - C v + tau_spring(v)) + contact impulses,
+  // which is the two-stage update (v_free, then (M + h H) dv = h tau(v_free)) rearranged, with the
+  // same linearization. Only where CanApplyWholeStep (tether/tether_world.h).
+  void ApplyWholeStep(double h);
+  // kImplicit, a body without Bullet colliders (nothing in Bullet's constraint solver needs its
+  // own articulated pass) and joints the motion solve supports (ArticulatedSolver::CanSolveMotion).
+  bool CanApplyWholeStep() const;
   // Elastic energy 1/2 sum K_r theta_r^2, J.
   double ElasticEnergy() const;
   // kImplicit only: soft contacts solved in the same backward-Euler pass (tether/soft_contacts.h);
@@ -100,6 +112,11 @@ class JointSprings : public btMultiBodyConstraint {
   std::vector<double> tau_, dv_;    // 6 + dofs
   SoftContacts* contacts_ = nullptr;
   std::vector<BodyLoad> loads_;     // per body (link + 1), the contacts' Cartesian loads
+  // the one solve of a step; whole: with the body's motion and applied wrenches (else the spring
+  // step after Bullet's pass, at v = v_free)
+  void SolveStep(double h, bool whole);
+  std::vector<Eigen::Matrix<double, 6, 1>> velocities_, wrenches_;  // whole step: per body
+  mutable int solvable_motion_ = -1;        // CanSolveMotion for the body, once (-1: not yet checked)
   double last_dt_ = 0;              // s; warm start only while the step size is unchanged
 };
 

@@ -131,6 +131,8 @@ class SoftContacts {
   double MaxPenetration(int box, int shape = -1) const;       // m, deepest point into box (0: none)
   double ElasticEnergy() const;  // J, 1/2 k (delta^2 + |s|^2) summed, at the end of the last step
   int passes() const { return passes_; }                      // solves of the last step
+  // Every body's (omega, v of the COM), world axes, index link + 1, as Begin read them.
+  const std::vector<Eigen::Matrix<double, 6, 1>>& body_velocities() const { return velocities_; }
   const std::vector<ContactBox>& boxes() const { return boxes_; }
   const std::vector<ContactShape>& shapes() const { return shapes_; }
 

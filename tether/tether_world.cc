@@ -1,4 +1,5 @@
-// Implicit joint springs between the unconstrained update and the constraint solve (tether_world.h).
+// Implicit joint springs between the unconstrained update and the constraint solve, or the whole
+// velocity update of a tether in one solve (tether_world.h).
 #include "tether/tether_world.h"
 
 #include <algorithm>
@@ -15,9 +16,46 @@ void TetherDynamicsWorld::RemoveSprings(JointSprings* springs) {
   springs_.erase(std::remove(springs_.begin(), springs_.end(), springs), springs_.end());
 }
 
+void TetherDynamicsWorld::FindWholeStepBodies() {
+  whole_.clear();
+  for (JointSprings* s : springs_)
+    if (s->CanApplyWholeStep()) whole_.push_back(s);
+}
+
+void TetherDynamicsWorld::ExcludeWholeStepBodies() {
+  all_bodies_ = m_multiBodies;
+  m_multiBodies.resize(0);
+  for (int i = 0; i < all_bodies_.size(); ++i) {
+    btMultiBody* body = all_bodies_[i];
+    const bool whole = std::any_of(whole_.begin(), whole_.end(),
+                                   [&](JointSprings* s) { return s->getMultiBodyA() == body; });
+    if (!whole) m_multiBodies.push_back(body);
+  }
+}
+
+void TetherDynamicsWorld::RestoreBodies() { m_multiBodies = all_bodies_; }
+
+void TetherDynamicsWorld::predictUnconstraintMotion(btScalar timeStep) {
+  FindWholeStepBodies();
+  ExcludeWholeStepBodies();
+  btMultiBodyDynamicsWorld::predictUnconstraintMotion(timeStep);
+  RestoreBodies();
+}
+
 void TetherDynamicsWorld::solveExternalForces(btContactSolverInfo& info) {
+  FindWholeStepBodies();
+  ExcludeWholeStepBodies();
   btMultiBodyDynamicsWorld::solveExternalForces(info);
-  for (JointSprings* s : springs_) s->ApplyImplicitStep(info.m_timeStep);
+  RestoreBodies();
+  for (JointSprings* s : springs_) {
+    if (std::find(whole_.begin(), whole_.end(), s) == whole_.end()) {
+      s->ApplyImplicitStep(info.m_timeStep);
+      continue;
+    }
+    // what Bullet's pass would have done first: the link poses at this configuration
+    s->getMultiBodyA()->forwardKinematics(m_scratch_world_to_local, m_scratch_local_origin);
+    s->ApplyWholeStep(info.m_timeStep);
+  }
 }
 
 }  // namespace capsim::tether

@@ -7,7 +7,13 @@
 // then position integration. The backward-Euler spring update (joint_springs.h) belongs exactly
 // between the first two: it needs v_free and must be seen by the contacts. solveExternalForces is
 // virtual, so this world calls every registered JointSprings::ApplyImplicitStep right after it.
-// Nothing else differs from the base class.
+//
+// Whole step (the default where it applies: JointSprings::CanApplyWholeStep, a tether without
+// Bullet colliders, i.e. on the soft contacts or touching nothing): Bullet's pass for v_free is
+// then redundant work, ~0.3 us per link (a third of a 20-link step), so the body leaves Bullet's
+// per-body loops of solveExternalForces and predictUnconstraintMotion (the prediction only feeds
+// colliders) and JointSprings::ApplyWholeStep does its velocity update in the one solve. The
+// position integration stays Bullet's.
 #include <vector>
 
 #include <bullet/BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
@@ -24,9 +30,18 @@ class TetherDynamicsWorld : public btMultiBodyDynamicsWorld {
   void RemoveSprings(JointSprings* springs);
 
   void solveExternalForces(btContactSolverInfo& info) override;
+  void predictUnconstraintMotion(btScalar timeStep) override;
 
  private:
+  // the registered springs whose bodies take the whole step, into whole_
+  void FindWholeStepBodies();
+  // m_multiBodies without the whole-step bodies (same order otherwise) until RestoreBodies
+  void ExcludeWholeStepBodies();
+  void RestoreBodies();
+
   std::vector<JointSprings*> springs_;
+  std::vector<JointSprings*> whole_;
+  btAlignedObjectArray<btMultiBody*> all_bodies_;
 };
 
 }  // namespace capsim::tether

@@ -29,6 +29,8 @@
 #include <Eigen/Geometry>  // cross
 #include <Eigen/LU>  // 3x3 inverse
 
+#include <stdexcept>
+
 namespace capsim::tether {
 namespace {
 
@@ -97,6 +99,8 @@ void ArticulatedSolver::PrepareMotion(const Motion& motion) {
   const double h = motion.h;
   const std::vector<Vec6>& v = *motion.velocities;
   const std::vector<Vec6>& w = *motion.wrenches;
+  if (v.size() != links_.size() + 1 || w.size() != links_.size() + 1)
+    throw std::logic_error("ArticulatedSolver::PrepareMotion: expected a velocity and a wrench per body (links + 1)");
   auto bias_force = [&](const LinkScratch& s, int index) {
     const Eigen::Vector3d omega = v[index].head<3>();
     Vec6 p;

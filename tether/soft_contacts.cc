@@ -138,9 +138,9 @@ void SoftContacts::Begin(const btMultiBody& body, double h) {
   h_ = h;
   passes_ = 0;
   active_.clear();
+  BodyVelocities(body, &velocities_);  // also for the whole step's solve (body_velocities)
   const int nb = static_cast<int>(boxes_.size());
   if (nb == 0) return;
-  BodyVelocities(body, &velocities_);
   for (size_t si = 0; si < shapes_.size(); ++si) {
     const ContactShape& shape = shapes_[si];
     const int link = shape.link;

@@ -18,6 +18,7 @@ void TetherDynamicsWorld::RemoveSprings(JointSprings* springs) {
 
 void TetherDynamicsWorld::FindWholeStepBodies() {
   whole_.clear();
+  if (!whole_step_) return;
   for (JointSprings* s : springs_)
     if (s->CanApplyWholeStep()) whole_.push_back(s);
 }

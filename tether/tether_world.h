@@ -29,6 +29,12 @@ class TetherDynamicsWorld : public btMultiBodyDynamicsWorld {
   void AddSprings(JointSprings* springs);
   void RemoveSprings(JointSprings* springs);
 
+  // false: every tether takes Bullet's pass and then ApplyImplicitStep (the two-stage update; for
+  // comparisons and tests). Default true.
+  void SetWholeStep(bool on) { whole_step_ = on; }
+  // bodies that took the whole step in the last step
+  int WholeStepBodies() const { return static_cast<int>(whole_.size()); }
+
   void solveExternalForces(btContactSolverInfo& info) override;
   void predictUnconstraintMotion(btScalar timeStep) override;
 
@@ -41,6 +47,7 @@ class TetherDynamicsWorld : public btMultiBodyDynamicsWorld {
 
   std::vector<JointSprings*> springs_;
   std::vector<JointSprings*> whole_;
+  bool whole_step_ = true;
   btAlignedObjectArray<btMultiBody*> all_bodies_;
 };
 

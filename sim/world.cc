@@ -289,7 +289,7 @@ void World::CheckState(StepResult* result) const {
         return;
       }
     }
-    const Eigen::Vector3d p = tether_->LinkPose(link).translation();
+    const Eigen::Vector3d p = tether_->LinkPosition(link);
     if (!p.allFinite()) {
       result->status = StepStatus::kNonFinite;
       result->message = step + body_name(link) + ": non-finite position";

@@ -55,6 +55,10 @@ const btCollisionObject* TetherBody::capsule_collider() const {
   return capsule_link_ >= 0 ? body_->getLink(capsule_link_).m_collider : nullptr;  // null if soft
 }
 
+Eigen::Vector3d TetherBody::LinkPosition(int link) const {
+  return ToEigen(link < 0 ? body_->getBasePos() : body_->getLink(link).m_cachedWorldTransform.getOrigin());
+}
+
 Eigen::Isometry3d TetherBody::LinkPose(int link) const {
   const btTransform T = link < 0 ? body_->getBaseWorldTransform()
                                  : body_->getLink(link).m_cachedWorldTransform;
@@ -66,9 +70,10 @@ Eigen::Isometry3d TetherBody::LinkPose(int link) const {
 }
 
 void TetherBody::RefreshKinematics() {
-  btAlignedObjectArray<btQuaternion> scratch_q;
-  btAlignedObjectArray<btVector3> scratch_m;
-  body_->forwardKinematics(scratch_q, scratch_m);
+  if (tether_world_)
+    tether_world_->ForwardKinematics(body_.get());  // which the next step then need not redo
+  else
+    body_->forwardKinematics(scratch_q_, scratch_m_);
 }
 
 double TetherBody::KineticEnergy() const {
@@ -103,6 +108,7 @@ bool TetherBody::AddToWorld(btMultiBodyDynamicsWorld* world) {
   auto* tether_world = dynamic_cast<TetherDynamicsWorld*>(world);
   if (springs_->mode() == SpringMode::kImplicit && !tether_world) return false;
   world_ = world;
+  tether_world_ = tether_world;
   world->addMultiBody(body_.get());
   for (size_t i = 0; i < colliders_.size(); ++i)
     world->addCollisionObject(colliders_[i].get(), collider_groups_[i], kGroupStatic);

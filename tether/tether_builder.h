@@ -32,6 +32,8 @@
 
 namespace capsim::tether {
 
+class TetherDynamicsWorld;
+
 // Collision filter groups shared by the world (Bullet groups are bit masks).
 constexpr int kGroupStatic = 1 << 6;
 constexpr int kGroupTether = 1 << 7;
@@ -103,6 +105,8 @@ class TetherBody {
   void RefreshKinematics();
   // World pose of a multibody link's COM frame (-1: base), as of the last RefreshKinematics.
   Eigen::Isometry3d LinkPose(int multibody_link) const;
+  // Its origin alone (cheaper: no rotation conversion).
+  Eigen::Vector3d LinkPosition(int multibody_link) const;
   // Kinetic energy of every moving link, J.
   double KineticEnergy() const;
   // Gravity potential sum m g . p relative to z = 0 for gravity g, J (=-sum m g.p).
@@ -126,6 +130,9 @@ class TetherBody {
   double friction_ = 0.3;
   TetherBuildOptions options_;
   btMultiBodyDynamicsWorld* world_ = nullptr;
+  TetherDynamicsWorld* tether_world_ = nullptr;  // world_, if it is one
+  btAlignedObjectArray<btQuaternion> scratch_q_;  // forwardKinematics scratch (other worlds)
+  btAlignedObjectArray<btVector3> scratch_m_;
   std::unique_ptr<btMultiBody> body_;
   std::vector<std::unique_ptr<btCollisionShape>> shapes_;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders_;

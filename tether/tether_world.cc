@@ -14,6 +14,36 @@ void TetherDynamicsWorld::AddSprings(JointSprings* springs) {
 
 void TetherDynamicsWorld::RemoveSprings(JointSprings* springs) {
   springs_.erase(std::remove(springs_.begin(), springs_.end(), springs), springs_.end());
+  btMultiBody* body = springs->getMultiBodyA();
+  posed_.erase(std::remove_if(posed_.begin(), posed_.end(), [&](const Posed& p) { return p.body == body; }),
+               posed_.end());
+}
+
+void TetherDynamicsWorld::PoseOf(const btMultiBody& body, std::vector<double>* q) {
+  q->clear();
+  const btVector3& p = body.getBasePos();
+  const btQuaternion& r = body.getWorldToBaseRot();
+  q->insert(q->end(), {p.x(), p.y(), p.z(), r.x(), r.y(), r.z(), r.w()});
+  for (int i = 0; i < body.getNumLinks(); ++i) {
+    const btMultibodyLink& link = body.getLink(i);
+    q->insert(q->end(), link.m_jointPos, link.m_jointPos + link.m_posVarCount);
+  }
+}
+
+TetherDynamicsWorld::Posed* TetherDynamicsWorld::FindPosed(btMultiBody* body) {
+  for (Posed& p : posed_)
+    if (p.body == body) return &p;
+  return nullptr;
+}
+
+void TetherDynamicsWorld::ForwardKinematics(btMultiBody* body) {
+  body->forwardKinematics(m_scratch_world_to_local, m_scratch_local_origin);
+  Posed* p = FindPosed(body);
+  if (!p) {
+    posed_.push_back({body, {}});
+    p = &posed_.back();
+  }
+  PoseOf(*body, &p->q);
 }
 
 void TetherDynamicsWorld::FindWholeStepBodies() {
@@ -53,8 +83,12 @@ void TetherDynamicsWorld::solveExternalForces(btContactSolverInfo& info) {
       s->ApplyImplicitStep(info.m_timeStep);
       continue;
     }
-    // what Bullet's pass would have done first: the link poses at this configuration
-    s->getMultiBodyA()->forwardKinematics(m_scratch_world_to_local, m_scratch_local_origin);
+    // what Bullet's pass would have done first: the link poses at this configuration (unless
+    // they are already of it)
+    btMultiBody* body = s->getMultiBodyA();
+    const Posed* p = FindPosed(body);
+    PoseOf(*body, &pose_scratch_);
+    if (!p || p->q != pose_scratch_) ForwardKinematics(body);
     s->ApplyWholeStep(info.m_timeStep);
   }
 }

@@ -34,6 +34,10 @@ class TetherDynamicsWorld : public btMultiBodyDynamicsWorld {
   void SetWholeStep(bool on) { whole_step_ = on; }
   // bodies that took the whole step in the last step
   int WholeStepBodies() const { return static_cast<int>(whole_.size()); }
+  // body->forwardKinematics, remembering the pose it was done at: the whole step does not redo it
+  // while the body's base pose and joint positions are unchanged (TetherBody::RefreshKinematics
+  // after a step, then this step's pass at the same pose).
+  void ForwardKinematics(btMultiBody* body);
 
   void solveExternalForces(btContactSolverInfo& info) override;
   void predictUnconstraintMotion(btScalar timeStep) override;
@@ -48,6 +52,14 @@ class TetherDynamicsWorld : public btMultiBodyDynamicsWorld {
   std::vector<JointSprings*> springs_;
   std::vector<JointSprings*> whole_;
   bool whole_step_ = true;
+  struct Posed {
+    btMultiBody* body = nullptr;
+    std::vector<double> q;  // base position, base quaternion, joint positions
+  };
+  static void PoseOf(const btMultiBody& body, std::vector<double>* q);
+  Posed* FindPosed(btMultiBody* body);
+  std::vector<Posed> posed_;
+  std::vector<double> pose_scratch_;
   btAlignedObjectArray<btMultiBody*> all_bodies_;
 };
 

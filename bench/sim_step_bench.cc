@@ -100,7 +100,7 @@ void BM_Step(benchmark::State& state) {
   state.counters["passes"] = static_cast<double>(passes) / std::max<benchmark::IterationCount>(state.iterations(), 1);
 }
 // args: links, arm (0/1), placement (0 floor, 1 barrier)
-BENCHMARK(BM_Step)->ArgsProduct({{10, 20, 40, 80}, {0, 1}, {0, 1}})->Unit(benchmark::kMicrosecond)->MinTime(0.2);
+BENCHMARK(BM_Step)->ArgsProduct({{10, 20, 30, 40, 80}, {0, 1}, {0, 1}})->Unit(benchmark::kMicrosecond)->MinTime(0.2);
 
 void BM_DragRealTimeFactor(benchmark::State& state) {
   std::vector<std::string> set = ExtraOverrides();

@@ -23,6 +23,11 @@
 // rows then see v_free + dv. Unconditionally stable for any K, C >= 0; its statics are exact
 // (at rest tau = -J^T K theta balances the loads). Needs the world to call ApplyImplicitStep
 // between the unconstrained update and the constraint solve (tether/tether_world.h).
+// Whole step (ApplyWholeStep, the default for a tether without Bullet colliders): tau is affine in
+// the velocity at a fixed pose, tau(v_free) = tau(v) - H (v_free - v), so the two stages add up to
+// (M + h H)(v+ - v) = h (Q - C v + tau(v)): one solve from v with the motion terms
+// (ArticulatedSolver::PrepareMotion) gives the same v+ without Bullet's pass (equal to round-off,
+// tests/tether/whole_step_test.cc).
 //
 // Implicit rows (the former default, kept for comparison; backward Euler on the elastic coordinate, one row per axis r, row velocity
 // v_r = (Jr^-1 omega)_r): the impulse over the step h is lambda = -h (K (theta + h v) + C v), with v

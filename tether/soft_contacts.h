@@ -114,8 +114,9 @@ class SoftContacts {
 
   SoftContacts(std::vector<ContactShape> shapes, std::vector<ContactBox> boxes);
 
-  // Start of a step h (positions cached by forwardKinematics, velocities = v_free): finds the
-  // contacts, all sticking.
+  // Start of a step h (positions cached by forwardKinematics; velocities v_free after Bullet's
+  // pass, or the start-of-step v for the whole step, where the solve adds the rest): finds the
+  // contacts, all sticking. "Free" below means these velocities.
   void Begin(const btMultiBody& body, double h);
   // The loads of the current contact modes, added into loads (size links + 1, index link + 1).
   void AddLoads(std::vector<BodyLoad>* loads) const;

@@ -136,7 +136,25 @@ void JointSprings::SolveStep(double h, bool whole) {
   } else {
     // springs and contacts in one backward-Euler solve; a contact that starts or stops sliding
     // changes the load, so solve again (each pass O(links); soft_contacts.h)
-    contacts_->Begin(*m_bodyA, h);
+    if (whole) {
+      // for the speculative contacts, each body's acceleration under its own applied wrench
+      // (I^-1 torque, force / m: the unconstrained step's, up to the coupling through the joints,
+      // which v_free had: with light links behind the capsule a close, slightly larger estimate)
+      free_acceleration_.resize(n + 1);
+      for (int b = 0; b <= n; ++b) {
+        free_acceleration_[b].setZero();
+        const bool base = b == 0;
+        if (base && m_bodyA->hasFixedBase()) continue;
+        const double mass = base ? m_bodyA->getBaseMass() : m_bodyA->getLinkMass(b - 1);
+        const Eigen::Vector3d I = ToEigenVector(base ? m_bodyA->getBaseInertia() : m_bodyA->getLinkInertia(b - 1));
+        if (!(mass > 0) || !(I.minCoeff() > 0)) continue;
+        const Eigen::Matrix3d R = ToEigenRotation(base ? m_bodyA->getBaseWorldTransform()
+                                                       : m_bodyA->getLink(b - 1).m_cachedWorldTransform);
+        free_acceleration_[b].head<3>() = R * (R.transpose() * wrenches_[b].head<3>()).cwiseQuotient(I);
+        free_acceleration_[b].tail<3>() = wrenches_[b].tail<3>() / mass;
+      }
+    }
+    contacts_->Begin(*m_bodyA, h, whole ? &free_acceleration_ : nullptr);
     solver_.Prepare(*m_bodyA, armature_);  // the pose is the same for every pass
     if (whole) {
       motion.velocities = &contacts_->body_velocities();

@@ -121,6 +121,7 @@ class JointSprings : public btMultiBodyConstraint {
   // step after Bullet's pass, at v = v_free)
   void SolveStep(double h, bool whole);
   std::vector<Eigen::Matrix<double, 6, 1>> velocities_, wrenches_;  // whole step: per body
+  std::vector<Eigen::Matrix<double, 6, 1>> free_acceleration_;        // whole step: per body
   mutable int solvable_motion_ = -1;        // CanSolveMotion for the body, once (-1: not yet checked)
   double last_dt_ = 0;              // s; warm start only while the step size is unchanged
 };

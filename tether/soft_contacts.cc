@@ -134,7 +134,8 @@ void SoftContacts::Candidates(const ContactShape& shape, const Eigen::Isometry3d
   }
 }
 
-void SoftContacts::Begin(const btMultiBody& body, double h) {
+void SoftContacts::Begin(const btMultiBody& body, double h,
+                         const std::vector<Eigen::Matrix<double, 6, 1>>* free_acceleration) {
   h_ = h;
   passes_ = 0;
   active_.clear();
@@ -150,6 +151,12 @@ void SoftContacts::Begin(const btMultiBody& body, double h) {
     X_WB.translation() = ToEigenVector(T.getOrigin());
     const Eigen::Vector3d w_W = velocities_[link + 1].head<3>();
     const Eigen::Vector3d v_W = velocities_[link + 1].tail<3>();
+    // the speeds that find speculative contacts: at the end of the unconstrained step
+    Eigen::Vector3d w_free = w_W, v_free = v_W;
+    if (free_acceleration) {
+      w_free += h * (*free_acceleration)[link + 1].head<3>();
+      v_free += h * (*free_acceleration)[link + 1].tail<3>();
+    }
     const int count = CandidateCount(shape);
     // spheres fixed in the body are the same for every box; rim points depend on the box
     const bool per_box = shape.kind == ContactShape::Kind::kRoundedCylinder;
@@ -157,7 +164,7 @@ void SoftContacts::Begin(const btMultiBody& body, double h) {
     for (int b = 0; b < nb; ++b) {
       // cull: the body's bounding sphere (about its COM, grown by what it can travel this step)
       // misses the box's bounding sphere
-      const double reach = shape_reach_[si] + h * (v_W.norm() + w_W.norm() * shape_reach_[si]);
+      const double reach = shape_reach_[si] + h * (v_free.norm() + w_free.norm() * shape_reach_[si]);
       if ((boxes_[b].X_WB.translation() - X_WB.translation()).norm() > reach + box_reach_[b]) {
         for (int j = 0; j < count; ++j) bristles_[key_offset_[si] + j * nb + b].touching = false;
         continue;
@@ -170,7 +177,8 @@ void SoftContacts::Begin(const btMultiBody& body, double h) {
         // touching, or (speculative) closing the gap within this step at the unconstrained speed
         const Eigen::Vector3d r = (shape.rolls ? d.surface_point_W : centres_[j]) - X_WB.translation();
         const Eigen::Vector3d v_p = v_W + w_W.cross(r);
-        if (!(d.distance < 0) && !(d.distance < -h * d.normal_W.dot(v_p))) {
+        const Eigen::Vector3d v_p_free = free_acceleration ? Eigen::Vector3d(v_free + w_free.cross(r)) : v_p;
+        if (!(d.distance < 0) && !(d.distance < -h * d.normal_W.dot(v_p_free))) {
           bristle.touching = false;
           continue;
         }

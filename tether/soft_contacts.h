@@ -116,8 +116,12 @@ class SoftContacts {
 
   // Start of a step h (positions cached by forwardKinematics; velocities v_free after Bullet's
   // pass, or the start-of-step v for the whole step, where the solve adds the rest): finds the
-  // contacts, all sticking. "Free" below means these velocities.
-  void Begin(const btMultiBody& body, double h);
+  // contacts, all sticking. "Free" below means these velocities. free_acceleration (whole step;
+  // per body, index link + 1, (alpha, a) of the COM, world axes): what the step's forces would add
+  // to them, used only to find the speculative contacts (gaps closed within the step) as with
+  // v_free: a capsule pulled by newtons at a barrier closes ~1 mm per step from rest.
+  void Begin(const btMultiBody& body, double h,
+             const std::vector<Eigen::Matrix<double, 6, 1>>* free_acceleration = nullptr);
   // The loads of the current contact modes, added into loads (size links + 1, index link + 1).
   void AddLoads(std::vector<BodyLoad>* loads) const;
   // After a solve: each contact's end-of-step force from the solver's body deltas; changes modes

@@ -187,6 +187,42 @@ TEST_P(LightlyDampedDrop, TetherDroppedWithSpinNeverGainsEnergy) {
 
 INSTANTIATE_TEST_SUITE_P(ContactDamping, LightlyDampedDrop, ::testing::Values(100.0, 1000.0));
 
+// Pressed hard onto the floor from a hairline gap (each 1 g link pushed down by 0.5 N besides its
+// weight: 500 m/s^2, so the unconstrained step closes 0.5 mm against a 0.2 mm gap): the contacts
+// must be found in the first step, speculatively, as the gap closes within it. The whole step
+// reads the start-of-step velocities (zero here), so it finds them only through the bodies'
+// accelerations (SoftContacts::Begin's free_acceleration); without them it found none, the
+// tether sank 0.3 mm unresisted in that step and landed at 0.5 m/s. Both updates then agree
+// (the two-stage one finds them through Bullet's v_free) to 1 % of the static sink.
+TEST(SoftContacts, PressedFromAHairlineGapTouchesInTheFirstStep) {
+  double sink[2] = {0, 0};
+  for (bool whole : {true, false}) {
+    FloorTether t(10, 0.5, 0, 2e-4);
+    t.bare.world->SetWholeStep(whole);
+    btMultiBody* mb = t.tether->multibody();
+    auto push = [&] {
+      mb->addBaseForce(btVector3(0, 0, -0.5));
+      for (int i = 0; i < mb->getNumLinks(); ++i) mb->addLinkForce(i, btVector3(0, 0, -0.5));
+    };
+    push();
+    ASSERT_TRUE(t.Step(1e-3));
+    EXPECT_EQ(t.bare.world->WholeStepBodies(), whole ? 1 : 0);
+    EXPECT_EQ(t.tether->soft_contacts()->ActiveContacts(), 2 * t.params.links) << (whole ? "whole" : "two-stage");
+    double deepest = 0;
+    for (int k = 0; k < 300; ++k) {
+      push();
+      ASSERT_TRUE(t.Step(1e-3));
+      deepest = std::max(deepest, 0.5 * t.params.diameter - t.CentreOfMass().z());
+    }
+    sink[whole ? 0 : 1] = deepest;
+  }
+  // static sink (0.5 N + weight) / (k = 1e5 N/m^2 x 20 mm) = 0.25 mm, reached with little
+  // overshoot (measured 0.256 mm either way; without the accelerations 0.39 mm)
+  EXPECT_GT(sink[0], 2.5e-4);
+  EXPECT_LT(sink[0], 3e-4);
+  EXPECT_NEAR(sink[0], sink[1], 0.01 * 2.5e-4);
+}
+
 // The point velocities the contacts use (BodyVelocities: omega and v of each COM in W) against the
 // finite difference of the link poses over a tiny position step. Step 1e-6 s at rates ~1: the
 // first-order error is ~1e-6 relative; 1e-5 allows for it.

@@ -1,4 +1,5 @@
-// Physics step cost: us per World::Step for tethers of 10, 20, 40, 80 links (20 mm each) in the
+// Physics step cost: us per World::Step for tethers of 10, 20, 30, 40, 80 links (20 mm each; 30 is
+// the line and sine scenes' tether) in the
 // geometry of scenes/drag.yaml, with and without the arm, in two placements:
 //   floor:   tether and capsule lying on the floor (EPM weakened below the capsule's weight);
 //   barrier: tether on the floor, capsule pressed against the barrier plate by the EPM (the drag
@@ -7,8 +8,8 @@
 // the start of the drag). Medians:
 //   sim_step_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // Extra scene overrides for experiments (solver settings, dt ...): CAPSIM_BENCH_SET="k=v;k=v".
-// The drag scene uses the soft contacts (tether damping 1e-5); Bullet's contact rows:
-// CAPSIM_BENCH_SET="physics.contact=bullet"; the line and sine scenes' damping: "tether.damping=1e-4".
+// The drag scene uses the soft contacts (tether damping 1e-5, as the line and sine scenes);
+// Bullet's contact rows: CAPSIM_BENCH_SET="physics.contact=bullet;physics.solver_iterations=10".
 #include <cstdlib>
 #include <memory>
 #include <string>

@@ -49,8 +49,18 @@ void TetherDynamicsWorld::ForwardKinematics(btMultiBody* body) {
 void TetherDynamicsWorld::FindWholeStepBodies() {
   whole_.clear();
   if (!whole_step_) return;
-  for (JointSprings* s : springs_)
-    if (s->CanApplyWholeStep()) whole_.push_back(s);
+  for (JointSprings* s : springs_) {
+    if (!s->CanApplyWholeStep()) continue;
+    // a multibody constraint on the body (other than its springs) makes solver rows, which need
+    // Bullet's own articulated pass of it
+    btMultiBody* body = s->getMultiBodyA();
+    bool constrained = false;
+    for (int c = 0; c < m_multiBodyConstraints.size(); ++c) {
+      btMultiBodyConstraint* k = m_multiBodyConstraints[c];
+      constrained = constrained || (k != s && (k->getMultiBodyA() == body || k->getMultiBodyB() == body));
+    }
+    if (!constrained) whole_.push_back(s);
+  }
 }
 
 void TetherDynamicsWorld::ExcludeWholeStepBodies() {

@@ -9,7 +9,8 @@
 // virtual, so this world calls every registered JointSprings::ApplyImplicitStep right after it.
 //
 // Whole step (the default where it applies: JointSprings::CanApplyWholeStep, a tether without
-// Bullet colliders, i.e. on the soft contacts or touching nothing): Bullet's pass for v_free is
+// Bullet colliders, i.e. on the soft contacts or touching nothing, and no multibody constraint
+// other than its springs): Bullet's pass for v_free is
 // then redundant work, ~0.3 us per link (a third of a 20-link step), so the body leaves Bullet's
 // per-body loops of solveExternalForces and predictUnconstraintMotion (the prediction only feeds
 // colliders) and JointSprings::ApplyWholeStep does its velocity update in the one solve. The

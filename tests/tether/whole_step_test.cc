@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include <bullet/BulletDynamics/Featherstone/btMultiBodyPoint2Point.h>
+
 #include "tests/tether/bare_world.h"
 #include "tether/tether_builder.h"
 
@@ -98,6 +100,29 @@ TEST_P(WholeStep, EqualsBulletsPassFollowedByTheSpringStep) {
     for (size_t i = 0; i < a.size(); ++i) diff = std::max(diff, std::abs(a[i] - b[i]));
     ASSERT_LT(diff, 1e-12 * speed) << "step " << k;
   }
+}
+
+// A tether with a multibody constraint (here a point-to-point pin of its last link) would have
+// solver rows, which need Bullet's own articulated pass: it takes the two-stage update while the
+// constraint is in the world. (Bullet 3.24 left this pin unsolved either way, measured: the link
+// moved 8.6 mm in 50 steps, pinned or not; presumably because a body without colliders has no
+// simulation island (id -1) and split islands hand such constraints to no solve. The choice is
+// still the safe one.)
+TEST(WholeStepChoice, ConstrainedTetherTakesBulletsPass) {
+  SwingingTether t(true, true);
+  btMultiBody* mb = t.tether->multibody();
+  const int last = mb->getNumLinks() - 1;
+  t.tether->RefreshKinematics();
+  btMultiBodyPoint2Point p2p(mb, last, nullptr, btVector3(0, 0, 0),
+                             mb->getLink(last).m_cachedWorldTransform.getOrigin());
+  t.bare.world->addMultiBodyConstraint(&p2p);
+  for (int k = 0; k < 5; ++k) {
+    t.Step(k);
+    ASSERT_EQ(t.bare.world->WholeStepBodies(), 0);
+  }
+  t.bare.world->removeMultiBodyConstraint(&p2p);
+  t.Step(5);
+  EXPECT_EQ(t.bare.world->WholeStepBodies(), 1);
 }
 
 INSTANTIATE_TEST_SUITE_P(Root, WholeStep, ::testing::Values(true, false),

@@ -30,6 +30,7 @@
 #include <Eigen/LU>  // 3x3 inverse
 
 #include <stdexcept>
+#include <string>
 
 namespace capsim::tether {
 namespace {
@@ -123,7 +124,10 @@ void ArticulatedSolver::PrepareMotion(const Motion& motion) {
       s.c_w = h * omega_parent.cross(omega - omega_parent);
       s.c_d = h * omega.cross(omega.cross(s.d));
     } else {
-      s.c_r = h * omega_parent.cross(omega_parent.cross(s.r));  // a fixed joint (CanSolveMotion)
+      if (s.dofs != 0)
+        throw std::logic_error("ArticulatedSolver::PrepareMotion: link " + std::to_string(i) +
+                               ": expected a spherical joint in Bullet's layout or a fixed one (CanSolveMotion)");
+      s.c_r = h * omega_parent.cross(omega_parent.cross(s.r));  // a fixed joint
       s.c_w.setZero();
       s.c_d.setZero();
     }

@@ -74,6 +74,11 @@ void JointSprings::ApplyImplicitStep(double h) {
 
 bool JointSprings::CanApplyWholeStep() const {
   if (mode_ != SpringMode::kImplicit || m_bodyA->getBaseCollider()) return false;
+  // Bullet settings its pass honours and the whole step does not model (the tether builder sets
+  // none of them): its own velocity damping, no gyroscopic term, RK4, joint feedback
+  if (m_bodyA->getLinearDamping() != 0 || m_bodyA->getAngularDamping() != 0 || !m_bodyA->getUseGyroTerm() ||
+      m_bodyA->isUsingRK4Integration() || m_bodyA->internalNeedsJointFeedback())
+    return false;
   for (int i = 0; i < m_bodyA->getNumLinks(); ++i)
     if (m_bodyA->getLink(i).m_collider) return false;
   if (solvable_motion_ < 0)

@@ -91,7 +91,9 @@ class JointSprings : public btMultiBodyConstraint {
   // same linearization. Only where CanApplyWholeStep (tether/tether_world.h).
   void ApplyWholeStep(double h);
   // kImplicit, a body without Bullet colliders (nothing in Bullet's constraint solver needs its
-  // own articulated pass) and joints the motion solve supports (ArticulatedSolver::CanSolveMotion).
+  // own articulated pass), without Bullet's velocity damping, RK4 or joint feedback, with its
+  // gyroscopic term, and with joints the motion solve supports (ArticulatedSolver::CanSolveMotion).
+  // The velocity clamp (max coordinate velocity) then applies once, to v+, not also to v_free.
   bool CanApplyWholeStep() const;
   // Elastic energy 1/2 sum K_r theta_r^2, J.
   double ElasticEnergy() const;

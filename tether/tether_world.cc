@@ -14,9 +14,17 @@ void TetherDynamicsWorld::AddSprings(JointSprings* springs) {
 
 void TetherDynamicsWorld::RemoveSprings(JointSprings* springs) {
   springs_.erase(std::remove(springs_.begin(), springs_.end(), springs), springs_.end());
-  btMultiBody* body = springs->getMultiBodyA();
+  ForgetPose(springs->getMultiBodyA());
+}
+
+void TetherDynamicsWorld::ForgetPose(const btMultiBody* body) {
   posed_.erase(std::remove_if(posed_.begin(), posed_.end(), [&](const Posed& p) { return p.body == body; }),
                posed_.end());
+}
+
+void TetherDynamicsWorld::removeMultiBody(btMultiBody* body) {
+  ForgetPose(body);
+  btMultiBodyDynamicsWorld::removeMultiBody(body);
 }
 
 void TetherDynamicsWorld::PoseOf(const btMultiBody& body, std::vector<double>* q) {
@@ -28,6 +36,12 @@ void TetherDynamicsWorld::PoseOf(const btMultiBody& body, std::vector<double>* q
     const btMultibodyLink& link = body.getLink(i);
     q->insert(q->end(), link.m_jointPos, link.m_jointPos + link.m_posVarCount);
   }
+  if (body.getNumLinks() == 0) return;
+  // every joint moves the last link of a chain: a forward-kinematics pass at another pose shows here
+  const btTransform& T = body.getLink(body.getNumLinks() - 1).m_cachedWorldTransform;
+  const btVector3& o = T.getOrigin();
+  q->insert(q->end(), {o.x(), o.y(), o.z()});
+  for (int r = 0; r < 3; ++r) q->insert(q->end(), {T.getBasis()[r].x(), T.getBasis()[r].y(), T.getBasis()[r].z()});
 }
 
 TetherDynamicsWorld::Posed* TetherDynamicsWorld::FindPosed(btMultiBody* body) {
@@ -52,14 +66,16 @@ void TetherDynamicsWorld::FindWholeStepBodies() {
   for (JointSprings* s : springs_) {
     if (!s->CanApplyWholeStep()) continue;
     // a multibody constraint on the body (other than its springs) makes solver rows, which need
-    // Bullet's own articulated pass of it
+    // Bullet's own articulated pass of it; and one spring set per body takes its whole step (two
+    // would each apply the body's forces)
     btMultiBody* body = s->getMultiBodyA();
-    bool constrained = false;
+    bool alone = true;
     for (int c = 0; c < m_multiBodyConstraints.size(); ++c) {
       btMultiBodyConstraint* k = m_multiBodyConstraints[c];
-      constrained = constrained || (k != s && (k->getMultiBodyA() == body || k->getMultiBodyB() == body));
+      alone = alone && !(k != s && (k->getMultiBodyA() == body || k->getMultiBodyB() == body));
     }
-    if (!constrained) whole_.push_back(s);
+    for (JointSprings* other : springs_) alone = alone && (other == s || other->getMultiBodyA() != body);
+    if (alone) whole_.push_back(s);
   }
 }
 

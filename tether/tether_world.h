@@ -36,9 +36,11 @@ class TetherDynamicsWorld : public btMultiBodyDynamicsWorld {
   // bodies that took the whole step in the last step
   int WholeStepBodies() const { return static_cast<int>(whole_.size()); }
   // body->forwardKinematics, remembering the pose it was done at: the whole step does not redo it
-  // while the body's base pose and joint positions are unchanged (TetherBody::RefreshKinematics
-  // after a step, then this step's pass at the same pose).
+  // while the body's base pose, joint positions and last link's cached transform are unchanged
+  // (TetherBody::RefreshKinematics after a step, then this step's pass at the same pose; the
+  // cached transform catches a forwardKinematics at another pose by someone else).
   void ForwardKinematics(btMultiBody* body);
+  void removeMultiBody(btMultiBody* body) override;
 
   void solveExternalForces(btContactSolverInfo& info) override;
   void predictUnconstraintMotion(btScalar timeStep) override;
@@ -57,7 +59,9 @@ class TetherDynamicsWorld : public btMultiBodyDynamicsWorld {
     btMultiBody* body = nullptr;
     std::vector<double> q;  // base position, base quaternion, joint positions
   };
+  // base position and quaternion, joint positions, the last link's cached origin and basis
   static void PoseOf(const btMultiBody& body, std::vector<double>* q);
+  void ForgetPose(const btMultiBody* body);
   Posed* FindPosed(btMultiBody* body);
   std::vector<Posed> posed_;
   std::vector<double> pose_scratch_;

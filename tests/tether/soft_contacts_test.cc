@@ -223,6 +223,38 @@ TEST(SoftContacts, PressedFromAHairlineGapTouchesInTheFirstStep) {
   EXPECT_NEAR(sink[0], sink[1], 0.01 * 2.5e-4);
 }
 
+// Sliding on the floor with its contacts held (a tether resting 20 um deep, pushed along the floor
+// at up to 0.1 m/s and spinning about the vertical: sticking and sliding contacts, none
+// speculative), the whole step and the two-stage update find the same contacts and modes and agree
+// to round-off, as without contacts (tests/tether/whole_step_test.cc): the contact impedance acts on
+// J x in both. Measured 9e-16 of the speeds over 200 steps (7e-5 with the loads acting on the
+// acceleration instead, no B kappa in articulated_solve.cc); 1e-10 allows for a mode decision
+// taken at a slightly different force.
+TEST(SoftContacts, WholeStepEqualsTheTwoStageUpdateWhileSliding) {
+  std::vector<std::vector<double>> states[2];
+  for (bool whole : {true, false}) {
+    FloorTether t(10, 0.3, 0, -2e-5);
+    t.bare.world->SetWholeStep(whole);
+    btMultiBody* mb = t.tether->multibody();
+    mb->setBaseVel(btVector3(0.1, -0.05, 0));
+    mb->setBaseOmega(btVector3(0, 0, 0.4));
+    for (int k = 0; k < 200; ++k) {
+      ASSERT_TRUE(t.Step(1e-3));
+      EXPECT_EQ(t.bare.world->WholeStepBodies(), whole ? 1 : 0);
+      const btScalar* v = mb->getVelocityVector();
+      states[whole ? 0 : 1].emplace_back(v, v + 6 + mb->getNumDofs());
+    }
+  }
+  double speed = 0, diff = 0;
+  for (size_t k = 0; k < states[0].size(); ++k)
+    for (size_t i = 0; i < states[0][k].size(); ++i) {
+      speed = std::max(speed, std::abs(states[1][k][i]));
+      diff = std::max(diff, std::abs(states[0][k][i] - states[1][k][i]));
+    }
+  ASSERT_GT(speed, 0.01);
+  EXPECT_LT(diff, 1e-10 * speed) << diff / speed;
+}
+
 // The point velocities the contacts use (BodyVelocities: omega and v of each COM in W) against the
 // finite difference of the link poses over a tiny position step. Step 1e-6 s at rates ~1: the
 // first-order error is ~1e-6 relative; 1e-5 allows for it.

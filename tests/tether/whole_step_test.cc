@@ -66,6 +66,7 @@ struct SwingingTether {
     mb->addLinkTorque(c, btVector3(1e-4, 2e-4 * s, -1e-4));
     mb->addJointTorqueMultiDof(3, 1, 1e-4 * s);
     bare.Step(1e-3);
+    tether->RefreshKinematics();  // as sim::World does: the next step may then skip its pass
   }
 
   std::vector<double> State() const {
@@ -81,6 +82,8 @@ struct SwingingTether {
 
 class WholeStep : public ::testing::TestWithParam<bool> {};
 
+// Midway the base is moved (setBasePos, setWorldToBaseRot) and someone runs forward kinematics at
+// another pose and restores the joints: the whole step must not reuse stale link poses.
 // Tolerance: measured 4e-16 / 9e-16 of the largest speed after one step and 2.8e-15 / 1.3e-15 after
 // 300 (clamped / free): round-off of two O(links) recursions. 1e-12 leaves room for other
 // compilers and a chaotic chain's growth of it, and still fails any missing or mis-signed term
@@ -91,6 +94,26 @@ TEST_P(WholeStep, EqualsBulletsPassFollowedByTheSpringStep) {
   double speed = 0;
   for (double v : whole.State()) speed = std::max(speed, std::abs(v));
   for (int k = 0; k < 300; ++k) {
+    if (k == 100) {  // the base moved between steps: the link poses must follow
+      for (SwingingTether* t : {&whole, &two_stage}) {
+        btMultiBody* mb = t->tether->multibody();
+        mb->setBasePos(mb->getBasePos() + btVector3(0.01, -0.02, 0.005));
+        mb->setWorldToBaseRot(btQuaternion(btVector3(1, 1, 0).normalized(), 0.2) * mb->getWorldToBaseRot());
+      }
+    }
+    if (k == 200) {  // someone's forward kinematics at another pose, the joints then restored
+      for (SwingingTether* t : {&whole, &two_stage}) {
+        btMultiBody* mb = t->tether->multibody();
+        btScalar saved[4];
+        std::copy(mb->getJointPosMultiDof(2), mb->getJointPosMultiDof(2) + 4, saved);
+        const btScalar other[4] = {0.3, 0, 0, std::sqrt(1 - 0.09)};
+        mb->setJointPosMultiDof(2, other);
+        btAlignedObjectArray<btQuaternion> q;
+        btAlignedObjectArray<btVector3> m;
+        mb->forwardKinematics(q, m);
+        mb->setJointPosMultiDof(2, saved);
+      }
+    }
     whole.Step(k);
     two_stage.Step(k);
     ASSERT_EQ(whole.bare.world->WholeStepBodies(), 1);

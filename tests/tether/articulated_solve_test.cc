@@ -3,6 +3,7 @@
 // (M + A) x = tau, checked through Bullet's M^-1 as x = M^-1 (tau - A x).
 #include <cmath>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -442,6 +443,84 @@ TEST_P(ArticulatedSolve, InMotionWithArmatureAndLoads) {
   // BodyDelta is J_b x in motion too
   for (int link = -1; link < mb->getNumLinks(); ++link)
     EXPECT_LT((solver.BodyDelta(link) - J[link + 1] * xv).norm(), kRelTol * scale + 1e-15) << "body " << link;
+}
+
+// A fixed joint between two spherical ones (PrepareMotion's other branch: the child's COM as a point
+// of the parent, c_r only), a free and a fixed base, against Bullet's update as above (from the
+// review, /work/notes/reports/s6-review.md: 2e-16). A revolute joint is not modelled: rejected.
+TEST(ArticulatedSolveMotion, AFixedJointEqualsBulletsVelocityUpdate) {
+  for (bool fixed_base : {true, false}) {
+    btMultiBody mb(3, 0.01, btVector3(1e-5, 2e-5, 3e-5), fixed_base, false);
+    const btQuaternion id(0, 0, 0, 1);
+    mb.setupSpherical(0, 0.02, btVector3(2e-5, 3e-5, 4e-5), -1, id, btVector3(0.05, 0, 0), btVector3(0.05, 0.01, 0),
+                      true);
+    mb.setupFixed(1, 0.03, btVector3(3e-5, 1e-5, 2e-5), 0, btQuaternion(btVector3(1, 2, 3).normalized(), 0.4),
+                  btVector3(0.05, 0.02, -0.01), btVector3(0.03, 0, 0.02), true);
+    mb.setupSpherical(2, 0.02, btVector3(2e-5, 2e-5, 1e-5), 1, id, btVector3(0.04, 0, 0), btVector3(0.05, 0, 0), true);
+    mb.finalizeMultiDof();
+    mb.setLinearDamping(0);
+    mb.setAngularDamping(0);
+    mb.setMaxCoordinateVelocity(1e6);
+    ASSERT_TRUE(ArticulatedSolver::CanSolveMotion(mb));
+    const btQuaternion q0(btVector3(1, 0, 1).normalized(), 0.3), q2(btVector3(0, 1, 1).normalized(), -0.5);
+    const btScalar a0[4] = {q0.x(), q0.y(), q0.z(), q0.w()}, a2[4] = {q2.x(), q2.y(), q2.z(), q2.w()};
+    mb.setJointPosMultiDof(0, a0);
+    mb.setJointPosMultiDof(2, a2);
+    mb.setBaseWorldTransform(btTransform(btQuaternion(btVector3(0, 0, 1), 0.7), btVector3(0.1, 0.2, 0.3)));
+    const btScalar w0[3] = {2, -3, 1}, w2[3] = {-1, 2, 3};
+    mb.setJointVelMultiDof(0, w0);
+    mb.setJointVelMultiDof(2, w2);
+    if (!fixed_base) {
+      mb.setBaseOmega(btVector3(1, -2, 0.5));
+      mb.setBaseVel(btVector3(0.1, 0, -0.2));
+    }
+    mb.addLinkForce(1, btVector3(0.01, -0.02, 0.005));
+    mb.addLinkTorque(1, btVector3(1e-4, 0, -2e-4));
+    btAlignedObjectArray<btQuaternion> sq;
+    btAlignedObjectArray<btVector3> sm;
+    mb.forwardKinematics(sq, sm);
+    const int n = 6 + mb.getNumDofs();
+    const double h = 1e-3;
+    std::vector<Eigen::Matrix<double, 6, 1>> vel, wr(4);
+    BodyVelocities(mb, &vel);
+    wr[0] << ToEigenVector(mb.getBaseTorque()), ToEigenVector(mb.getBaseForce());
+    for (int i = 0; i < 3; ++i) wr[i + 1] << ToEigenVector(mb.getLinkTorque(i)), ToEigenVector(mb.getLinkForce(i));
+    ArticulatedSolver solver;
+    solver.Prepare(mb, {});
+    solver.PrepareMotion({&vel, &wr, h});
+    std::vector<double> tau(n, 0.0), x(n);
+    solver.Solve(tau.data(), x.data());
+    std::vector<double> v0(mb.getVelocityVector(), mb.getVelocityVector() + n);
+    btAlignedObjectArray<btScalar> r;
+    btAlignedObjectArray<btVector3> v;
+    btAlignedObjectArray<btMatrix3x3> m;
+    mb.computeAccelerationsArticulatedBodyAlgorithmMultiDof(h, r, v, m, false, false, false);
+    double scale = 0, err = 0;
+    for (int i = 0; i < n; ++i) {
+      const double ref = mb.getVelocityVector()[i] - v0[i];
+      scale = std::max(scale, std::abs(ref));
+      err = std::max(err, std::abs(ref - x[i]));
+    }
+    EXPECT_LT(err, kRelTol * scale) << (fixed_base ? "fixed base" : "free base");
+  }
+}
+
+
+TEST(ArticulatedSolveMotion, RejectsJointsItDoesNotModel) {
+  btMultiBody mb(2, 0.01, btVector3(1e-5, 2e-5, 3e-5), true, false);
+  const btQuaternion id(0, 0, 0, 1);
+  mb.setupSpherical(0, 0.02, btVector3(2e-5, 3e-5, 4e-5), -1, id, btVector3(0.05, 0, 0), btVector3(0.05, 0, 0), true);
+  mb.setupRevolute(1, 0.02, btVector3(2e-5, 2e-5, 1e-5), 0, id, btVector3(0, 0, 1), btVector3(0.05, 0, 0),
+                   btVector3(0.05, 0, 0), true);
+  mb.finalizeMultiDof();
+  btAlignedObjectArray<btQuaternion> sq;
+  btAlignedObjectArray<btVector3> sm;
+  mb.forwardKinematics(sq, sm);
+  EXPECT_FALSE(ArticulatedSolver::CanSolveMotion(mb));
+  std::vector<Eigen::Matrix<double, 6, 1>> vel(3, Eigen::Matrix<double, 6, 1>::Zero()), wr = vel;
+  ArticulatedSolver solver;
+  solver.Prepare(mb, {});
+  EXPECT_THROW(solver.PrepareMotion({&vel, &wr, 1e-3}), std::logic_error);
 }
 
 INSTANTIATE_TEST_SUITE_P(Root, ArticulatedSolve, ::testing::Values(true, false),

@@ -69,9 +69,8 @@ class ArticulatedSolver {
     const std::vector<Vec6>* wrenches = nullptr;
     double h = 0;
   };
+  // (The next Prepare clears it: Solves are then at zero velocity and without wrenches again.)
   void PrepareMotion(const Motion& motion);
-  // Clears the motion terms: Solves are at zero velocity and without applied wrenches again.
-  void ClearMotion() { motion_ = false; }
   // Whether PrepareMotion supports the body: every joint spherical (in Bullet's layout) or fixed.
   static bool CanSolveMotion(const btMultiBody& body);
   void Solve(const double* tau, double* x, const std::vector<BodyLoad>* loads = nullptr);

@@ -94,13 +94,15 @@ void TetherDynamicsWorld::RestoreBodies() { m_multiBodies = all_bodies_; }
 
 void TetherDynamicsWorld::predictUnconstraintMotion(btScalar timeStep) {
   FindWholeStepBodies();
+  found_this_step_ = true;  // nothing between here and solveExternalForces changes the choice
   ExcludeWholeStepBodies();
   btMultiBodyDynamicsWorld::predictUnconstraintMotion(timeStep);
   RestoreBodies();
 }
 
 void TetherDynamicsWorld::solveExternalForces(btContactSolverInfo& info) {
-  FindWholeStepBodies();
+  if (!found_this_step_) FindWholeStepBodies();
+  found_this_step_ = false;
   ExcludeWholeStepBodies();
   btMultiBodyDynamicsWorld::solveExternalForces(info);
   RestoreBodies();

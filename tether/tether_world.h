@@ -55,6 +55,7 @@ class TetherDynamicsWorld : public btMultiBodyDynamicsWorld {
   std::vector<JointSprings*> springs_;
   std::vector<JointSprings*> whole_;
   bool whole_step_ = true;
+  bool found_this_step_ = false;  // whole_ from this step's predictUnconstraintMotion
   struct Posed {
     btMultiBody* body = nullptr;
     std::vector<double> q;  // base position, base quaternion, joint positions

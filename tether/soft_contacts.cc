@@ -4,12 +4,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace capsim::tether {
 namespace {
 // DistanceSphereBox with the box's world -> box transform given (boxes are static: once per box).
+// A sphere farther than skip_beyond gets its distance only (most pairs of the contact search: the
+// normal and surface point would go unused).
 SphereBoxDistance DistanceSphereBoxInBox(const ContactBox& box, const Eigen::Isometry3d& X_BW,
-                                         const Eigen::Vector3d& centre_W, double radius) {
+                                         const Eigen::Vector3d& centre_W, double radius,
+                                         double skip_beyond = std::numeric_limits<double>::infinity()) {
   const Eigen::Vector3d p_B = X_BW * centre_W;
   const Eigen::Vector3d& h = box.half_extents;
   const Eigen::Vector3d q = p_B.cwiseAbs() - h;
@@ -19,8 +23,9 @@ SphereBoxDistance DistanceSphereBoxInBox(const ContactBox& box, const Eigen::Iso
     surface_B = p_B.cwiseMax(-h).cwiseMin(h);
     const Eigen::Vector3d diff = p_B - surface_B;
     const double d = diff.norm();
-    n_B = diff / d;
     out.distance = d - radius;
+    if (out.distance > skip_beyond) return out;
+    n_B = diff / d;
   } else {
     int axis = 0;
     q.maxCoeff(&axis);
@@ -138,6 +143,7 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
                          const std::vector<Eigen::Matrix<double, 6, 1>>* free_acceleration) {
   h_ = h;
   passes_ = 0;
+  forces_current_ = false;
   active_.clear();
   BodyVelocities(body, &velocities_);  // also for the whole step's solve (body_velocities)
   const int nb = static_cast<int>(boxes_.size());
@@ -161,18 +167,30 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
     // spheres fixed in the body are the same for every box; rim points depend on the box
     const bool per_box = shape.kind == ContactShape::Kind::kRoundedCylinder;
     if (!per_box) Candidates(shape, X_WB, 0, &centres_);
+    // no point of the shape approaches anything faster than this within the step
+    const double travel = h * (v_free.norm() + w_free.norm() * shape_reach_[si]);
+    const double reach = shape_reach_[si] + travel;
+    // a point farther from a box than it can travel is not a contact (with a margin over round-off:
+    // the exact test below decides every pair it keeps)
+    const double skip_beyond = 1e-9 + (1 + 1e-9) * travel;
     for (int b = 0; b < nb; ++b) {
       // cull: the body's bounding sphere (about its COM, grown by what it can travel this step)
-      // misses the box's bounding sphere
-      const double reach = shape_reach_[si] + h * (v_free.norm() + w_free.norm() * shape_reach_[si]);
-      if ((boxes_[b].X_WB.translation() - X_WB.translation()).norm() > reach + box_reach_[b]) {
+      // misses the box's bounding sphere, or the box itself
+      const Eigen::Vector3d com_B = box_inverse_[b] * X_WB.translation();
+      if ((boxes_[b].X_WB.translation() - X_WB.translation()).norm() > reach + box_reach_[b] ||
+          (com_B.cwiseAbs() - boxes_[b].half_extents).cwiseMax(0.0).norm() > reach) {
         for (int j = 0; j < count; ++j) bristles_[key_offset_[si] + j * nb + b].touching = false;
         continue;
       }
       if (per_box) Candidates(shape, X_WB, b, &centres_);
       for (int j = 0; j < count; ++j) {
         const int key = key_offset_[si] + j * nb + b;
-        const SphereBoxDistance d = DistanceSphereBoxInBox(boxes_[b], box_inverse_[b], centres_[j], shape.radius);
+        const SphereBoxDistance d =
+            DistanceSphereBoxInBox(boxes_[b], box_inverse_[b], centres_[j], shape.radius, skip_beyond);
+        if (d.distance > skip_beyond) {
+          bristles_[key].touching = false;
+          continue;
+        }
         Bristle& bristle = bristles_[key];
         // touching, or (speculative) closing the gap within this step at the unconstrained speed
         const Eigen::Vector3d r = (shape.rolls ? d.surface_point_W : centres_[j]) - X_WB.translation();
@@ -276,11 +294,12 @@ Eigen::Vector3d SoftContacts::EndForce(const Active& a, const ArticulatedSolver&
 bool SoftContacts::Update(const ArticulatedSolver& solver) {
   // after the last allowed pass the modes stay those of the solve, so that Commit's bristles and
   // forces belong to the velocities the step keeps
+  forces_current_ = false;
   if (++passes_ >= kMaxPasses) return false;
   bool changed = false;
   for (Active& a : active_) {
     if (a.mode == Mode::kOff) continue;
-    Eigen::Vector3d v_end;
+    Eigen::Vector3d& v_end = a.v_end;
     a.force = EndForce(a, solver, &v_end);
     if (a.speculative && !(a.force.dot(a.n) > 0)) {
       // a speculative contact that does not push by the end of the step never touched
@@ -321,6 +340,8 @@ bool SoftContacts::Update(const ArticulatedSolver& solver) {
       }
     }
   }
+  // no change: every force and end velocity is that of the solve the step keeps (Commit's)
+  forces_current_ = !changed;
   return changed;
 }
 
@@ -334,8 +355,8 @@ void SoftContacts::Commit(const ArticulatedSolver& solver) {
       a.s_end.setZero();
       continue;
     }
-    Eigen::Vector3d v_end;
-    a.force = EndForce(a, solver, &v_end);
+    if (!forces_current_) a.force = EndForce(a, solver, &a.v_end);
+    const Eigen::Vector3d& v_end = a.v_end;
     const Eigen::Vector3d vt = v_end - a.n * a.n.dot(v_end);
     // stick: the bristle stretches with the point's tangential material velocity; slide: it is
     // left at the friction force of this step, f_t = -k s (so a contact that sticks next keeps it).

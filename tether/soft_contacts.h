@@ -156,6 +156,7 @@ class SoftContacts {
     double radius = 0;
     double slide_damping = 0;  // tangential damper while sliding, N s/m (gives mu f_n)
     Eigen::Vector3d force = Eigen::Vector3d::Zero();        // on the body, end of step (last Update)
+    Eigen::Vector3d v_end = Eigen::Vector3d::Zero();        // the point's velocity then (W)
     double delta_end = 0;                                   // the spring's state at the end of the
     Eigen::Vector3d s_end = Eigen::Vector3d::Zero();        // step (Commit), for the energy
   };
@@ -182,6 +183,7 @@ class SoftContacts {
   std::vector<Eigen::Matrix<double, 6, 1>> velocities_;  // scratch, per body
   std::vector<Eigen::Vector3d> centres_;                 // scratch
   int passes_ = 0;
+  bool forces_current_ = false;  // the last Update changed nothing: its forces are the step's
 };
 
 }  // namespace capsim::tether

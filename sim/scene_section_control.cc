@@ -68,6 +68,11 @@ void ParseControlSection(const scene_yaml::SourceInfo& src, const YAML::Node& no
   if (!node.IsDefined() || node.IsNull()) return;
   MapReader r(src, node, "control");
   r.Read("rate", &p.rate, Range::LeftOpen(0, 1e5));
+  if (!scene_yaml::RateFitsStep(p.rate, scene->physics.dt)) {  // physics is parsed before control
+    r.Fail("rate", "expected a rate whose period is a whole number of physics steps (physics.dt = " +
+                       scene_yaml::FormatNumber(scene->physics.dt) + " s), got " +
+                       scene_yaml::FormatNumber(p.rate) + " Hz");
+  }
   std::string model;
   if (r.Read("model", &model)) {
     if (!magnetics::ParseWrenchModel(model.c_str(), &p.model) ||

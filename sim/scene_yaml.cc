@@ -1,6 +1,7 @@
 // Strict typed YAML readers for scenes (see scene_yaml.h).
 #include "sim/scene_yaml.h"
 
+#include <cmath>
 #include <algorithm>
 #include <climits>
 #include <cstdint>
@@ -29,6 +30,12 @@ std::string FormatNumber(double v) {
   s.precision(12);
   s << v;
   return s.str();
+}
+
+bool RateFitsStep(double rate, double dt) {
+  const double steps = 1 / (rate * dt);
+  const double whole = std::round(steps);
+  return whole >= 1 && std::abs(steps - whole) <= 1e-9 * steps;
 }
 
 SourceInfo::SourceInfo(std::string file, std::string dir)

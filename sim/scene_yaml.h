@@ -62,6 +62,10 @@ struct Range {
 
 // A number for messages: up to 12 significant digits, no trailing zeros.
 std::string FormatNumber(double v);
+// Whether a rate (Hz) ticks every whole number of physics steps dt (to 1e-9 of its period): the
+// loops that run at a rate (control, logging) count steps, so another rate would silently become
+// 1 / (round(1 / (rate dt)) dt).
+bool RateFitsStep(double rate, double dt);
 // Short description of a node for "got ..." ("-1", "a list", "a map", "nothing").
 std::string Describe(const YAML::Node& node);
 // Joins a key path: Child("tether", "links") = "tether.links", Child("", "run") = "run".

@@ -399,6 +399,22 @@ TEST(SceneOverride, ValidatesOverriddenValuesLikeFileValues) {
               ContainsRegex("--set physics\\.dt=-1e-3: physics\\.dt: expected a finite number in \\(0, 0\\.01\\]"));
 }
 
+// The control and logging loops count physics steps: a rate between whole step counts would run
+// at another rate (100 Hz at dt = 4 ms ran the controller at 83 Hz, silently).
+TEST(SceneLoader, RejectsRatesThatAreNotAWholeNumberOfSteps) {
+  EXPECT_THAT(LoadError(MinimalArm(), {"physics.dt=0.004"}),
+              ContainsRegex("run\\.log_rate: expected a rate whose period is a whole number of physics "
+                            "steps \\(physics\\.dt = 0\\.004 s\\), got 100 Hz"));
+  EXPECT_THAT(LoadError(MinimalArm(), {"physics.dt=0.004", "run.log_rate=50", "control.rate=100"}),
+              ContainsRegex("control\\.rate: expected a rate whose period is a whole number of physics steps"));
+  const std::string sine = SourcePath("scenes/sine.yaml");
+  EXPECT_NO_THROW(LoadScene(sine, {"physics.dt=0.004", "run.log_rate=50", "control.rate=250"}));
+  EXPECT_NO_THROW(LoadScene(sine, {"physics.dt=0.002"}));
+  EXPECT_NO_THROW(LoadScene(sine, {"physics.dt=0.0002"}));
+  EXPECT_THAT(LoadError(MinimalArm(), {"physics.dt=0.001", "run.log_rate=300"}),
+              ContainsRegex("run\\.log_rate: .* got 300 Hz"));
+}
+
 TEST(SceneOverride, RejectsMalformedAssignments) {
   EXPECT_THAT(LoadError(MinimalArm(), {"tether.links"}),
               ContainsRegex("bad\\.yaml: --set tether\\.links: expected key\\.path=value"));

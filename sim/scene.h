@@ -99,6 +99,11 @@ struct PhysicsSpec {
   // back against the pull with it, and tethers with little joint damping (1e-5) blow up after
   // falling onto the floor (issue 4). Key `contact: bullet | soft`.
   bool soft_contact = false;
+  // soft contacts: articulated solves per step for the stick/slide iteration (tether/soft_contacts.h).
+  // 1: friction lagged by one step, no re-solve (the sine's lateral error within 0.3 % of 4 passes,
+  // at 1 solve per step instead of 2.7). Key `friction_passes`, 1..kMaxFrictionPasses.
+  static constexpr int kMaxFrictionPasses = 16;  // = tether::SoftContacts::kMaxPasses (world.cc checks)
+  int friction_passes = 1;
 };
 
 struct MagneticsSpec {

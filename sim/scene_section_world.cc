@@ -61,6 +61,7 @@ void ParsePhysicsSection(const scene_yaml::SourceInfo& src, const YAML::Node& no
     else if (contact == "bullet") p.soft_contact = false;
     else r.Fail("contact", "expected soft or bullet, got '" + contact + "'");
   }
+  r.Read("friction_passes", &p.friction_passes, 1, PhysicsSpec::kMaxFrictionPasses);
   r.Finish();
 }
 

@@ -152,6 +152,8 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
   to.soft_contacts = scene.physics.soft_contact && options.spring_mode == tether::SpringMode::kImplicit;
   if (to.soft_contacts && scene.capsule.rolling_resistance_given)
     throw SceneError(where + ": capsule.rolling_friction / spinning_friction: expected only with physics.contact: bullet (the soft contacts have no rolling resistance)");
+  static_assert(PhysicsSpec::kMaxFrictionPasses == tether::SoftContacts::kMaxPasses);
+  to.friction_passes = scene.physics.friction_passes;
   to.tether_contact_stiffness = scene.tether.contact_stiffness;
   to.tether_contact_damping = scene.tether.contact_damping;
   to.capsule_contact_stiffness = scene.capsule.contact_stiffness;

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace capsim::tether {
 namespace {
@@ -90,8 +92,10 @@ int SoftContacts::CandidateCount(const ContactShape& shape) {
                                                     : 5 * static_cast<int>(shape.centres_B.size());
 }
 
-SoftContacts::SoftContacts(std::vector<ContactShape> shapes, std::vector<ContactBox> boxes)
-    : shapes_(std::move(shapes)), boxes_(std::move(boxes)) {
+SoftContacts::SoftContacts(std::vector<ContactShape> shapes, std::vector<ContactBox> boxes, int passes)
+    : shapes_(std::move(shapes)), boxes_(std::move(boxes)), max_passes_(passes) {
+  if (passes < 1 || passes > kMaxPasses)
+    throw std::invalid_argument("SoftContacts: expected 1 to " + std::to_string(kMaxPasses) + " friction passes, got " + std::to_string(passes));
   int keys = 0;
   for (const ContactShape& shape : shapes_) {
     key_offset_.push_back(keys);
@@ -295,7 +299,7 @@ bool SoftContacts::Update(const ArticulatedSolver& solver) {
   // after the last allowed pass the modes stay those of the solve, so that Commit's bristles and
   // forces belong to the velocities the step keeps
   forces_current_ = false;
-  if (++passes_ >= kMaxPasses) return false;
+  if (++passes_ >= max_passes_) return false;
   bool changed = false;
   for (Active& a : active_) {
     if (a.mode == Mode::kOff) continue;
@@ -308,40 +312,48 @@ bool SoftContacts::Update(const ArticulatedSolver& solver) {
       changed = true;
       continue;
     }
-    // no release within the step: a contact found at its start stays a linear spring-damper to its
-    // end (passive; it may pull by at most k times the separation reached within the step). A
-    // contact that pulls carries no friction.
-    const double fn = std::max(0.0, a.force.dot(a.n));
-    const Eigen::Vector3d ft = a.force - a.n * a.n.dot(a.force);
-    const double D = a.c + h_ * a.k;
-    // mode changes whose effect on the force is below kForceTolerance do not ask for another
-    // pass (a point resting at zero depth has f_n ~ 1e-16 N and slides at round-off speeds; its
-    // slide damper mu f_n / |v_t| is a ratio of noise that changed on every pass)
-    if (a.mode == Mode::kStick) {
-      if (ft.norm() > a.mu * fn + kForceTolerance) {
-        // outside the cone: slide, starting from the stick impedance scaled down to the cone
-        a.mode = Mode::kSlide;
-        a.slide_damping = D * a.mu * fn / ft.norm();
-        changed = true;
-      }
-    } else {
-      // sliding: the tangential damper that gives mu f_n at this pass's slip speed; as large as
-      // the stick impedance (the point barely moves): it sticks after all
-      const Eigen::Vector3d vt = v_end - a.n * a.n.dot(v_end);
-      const double vt_norm = vt.norm();
-      const double wanted = vt_norm > 0 ? a.mu * fn / vt_norm : (fn > 0 ? D : 0);
-      if (wanted >= D) {
-        a.mode = Mode::kStick;
-        changed = true;
-      } else if (std::abs(wanted - a.slide_damping) > 0.05 * a.slide_damping &&
-                 std::abs(wanted - a.slide_damping) * vt_norm > kForceTolerance) {
-        a.slide_damping = wanted;
-        changed = true;
-      }
-    }
+    changed = Reclassify(&a) || changed;
   }
   // no change: every force and end velocity is that of the solve the step keeps (Commit's)
   forces_current_ = !changed;
+  return changed;
+}
+
+bool SoftContacts::Reclassify(Active* contact) const {
+  Active& a = *contact;
+  const Eigen::Vector3d& v_end = a.v_end;
+  bool changed = false;
+  // no release within the step: a contact found at its start stays a linear spring-damper to its
+  // end (passive; it may pull by at most k times the separation reached within the step). A
+  // contact that pulls carries no friction.
+  const double fn = std::max(0.0, a.force.dot(a.n));
+  const Eigen::Vector3d ft = a.force - a.n * a.n.dot(a.force);
+  const double D = a.c + h_ * a.k;
+  // mode changes whose effect on the force is below kForceTolerance do not ask for another
+  // pass (a point resting at zero depth has f_n ~ 1e-16 N and slides at round-off speeds; its
+  // slide damper mu f_n / |v_t| is a ratio of noise that changed on every pass)
+  if (a.mode == Mode::kStick) {
+    if (ft.norm() > a.mu * fn + kForceTolerance) {
+      // outside the cone: slide, starting from the stick impedance scaled down to the cone
+      a.mode = Mode::kSlide;
+      a.slide_damping = D * a.mu * fn / ft.norm();
+      changed = true;
+    }
+  } else {
+    // sliding: the tangential damper that gives mu f_n at this pass's slip speed; as large as
+    // the stick impedance (the point barely moves): it sticks after all
+    const Eigen::Vector3d vt = v_end - a.n * a.n.dot(v_end);
+    const double vt_norm = vt.norm();
+    const double wanted = vt_norm > 0 ? a.mu * fn / vt_norm : (fn > 0 ? D : 0);
+    if (wanted >= D) {
+      a.mode = Mode::kStick;
+      changed = true;
+    } else if (std::abs(wanted - a.slide_damping) > 0.05 * a.slide_damping &&
+               std::abs(wanted - a.slide_damping) * vt_norm > kForceTolerance) {
+      a.slide_damping = wanted;
+      changed = true;
+    }
+  }
   return changed;
 }
 
@@ -362,10 +374,19 @@ void SoftContacts::Commit(const ArticulatedSolver& solver) {
     // left at the friction force of this step, f_t = -k s (so a contact that sticks next keeps it).
     const Eigen::Vector3d ft = a.force - a.n * a.n.dot(a.force);
     bristle.s_W = a.mode == Mode::kStick ? Eigen::Vector3d(a.s + h_ * vt) : Eigen::Vector3d(-ft / a.k);
+    // the bristle never stores more than the cone allows: a contact kept sticking outside it (the
+    // passes ran out) would otherwise carry its excess into every later step (with 2 passes that
+    // held the sine's tether back: 6.4 mm mean lateral error instead of 2.6)
+    const double limit = a.mu * std::max(0.0, a.force.dot(a.n)) / a.k;
+    const double stretch = bristle.s_W.norm();
+    if (stretch > limit) bristle.s_W *= limit / stretch;
+    // the next step starts in the mode this step's end asks for (with one pass: lagged friction)
+    Active next = a;
+    Reclassify(&next);
     a.delta_end = a.delta - h_ * a.n.dot(v_end);
     a.s_end = bristle.s_W;
-    bristle.sliding = a.mode == Mode::kSlide;
-    bristle.slide_damping = a.slide_damping;
+    bristle.sliding = next.mode == Mode::kSlide;
+    bristle.slide_damping = next.slide_damping;
   }
 }
 

@@ -44,7 +44,14 @@
 // each contact's end-of-step force is checked: a sticking force outside the cone mu max(f_n, 0)
 // makes it slide, a sliding contact whose damper would need more than the stick impedance sticks,
 // and a sliding one whose slip speed changed by more than 5 % gets its D_t again; any change
-// re-solves, at most kMaxPasses passes (each O(links)), the last one's modes being those solved.
+// re-solves, at most `passes` solves per step (each O(links)), the last one's modes being those
+// solved. The step's end decides the modes the next step starts in, and the bristle is capped at
+// the cone, k |s| <= mu f_n (a contact kept sticking outside the cone when the passes ran out
+// would otherwise carry its excess friction into every later step). With passes = 1 (the default)
+// friction is lagged by one step: no re-solve, the modes and slide dampers of the step before.
+// Measured on the sine scene (2 trials, 30 s): lateral mean 2.621 mm with 1 pass, 2.604 with 2
+// (1.8 solves per step), 2.614 with 4 (2.7 solves, 45 % of the steps at the limit: tether links
+// at the cone's edge flip stick <-> slide from pass to pass); without the cap, 2 passes gave 6.4 mm.
 // A resting tether sinks by its weight per length / stiffness (0.49 N/m / 1e5 N/m^2 = 5 um at the
 // defaults) and does not creep while it sticks (the bristle holds it).
 #include <vector>
@@ -110,9 +117,11 @@ class SoftContacts {
   // N: a stick/slide change that moves a contact force by less than this does not trigger
   // another pass (1e-5 of a 20 mm tether link's weight, 6.7 mN)
   static constexpr double kForceTolerance = 1e-7;
-  static constexpr int kMaxPasses = 4;
+  static constexpr int kMaxPasses = 16;  // the most solves per step a caller may ask for
 
-  SoftContacts(std::vector<ContactShape> shapes, std::vector<ContactBox> boxes);
+  // passes: solves per step at most, 1..kMaxPasses (1: lagged friction, see above); else throws
+  // std::invalid_argument.
+  SoftContacts(std::vector<ContactShape> shapes, std::vector<ContactBox> boxes, int passes = 1);
 
   // Start of a step h (positions cached by forwardKinematics; velocities v_free after Bullet's
   // pass, or the start-of-step v for the whole step, where the solve adds the rest): finds the
@@ -170,6 +179,9 @@ class SoftContacts {
                   std::vector<Eigen::Vector3d>* centres_W) const;
   static int CandidateCount(const ContactShape& shape);
   Eigen::Matrix3d Impedance(const Active& a) const;  // D of the current mode
+  // The mode a contact's end-of-step force and velocity (force, v_end) ask for; true if that
+  // changes its mode or its slide damper by more than the tolerances.
+  bool Reclassify(Active* a) const;
   Eigen::Vector3d EndForce(const Active& c, const ArticulatedSolver& solver, Eigen::Vector3d* v_end) const;
 
   std::vector<ContactShape> shapes_;
@@ -182,6 +194,7 @@ class SoftContacts {
   std::vector<Active> active_;
   std::vector<Eigen::Matrix<double, 6, 1>> velocities_;  // scratch, per body
   std::vector<Eigen::Vector3d> centres_;                 // scratch
+  int max_passes_ = 1;
   int passes_ = 0;
   bool forces_current_ = false;  // the last Update changed nothing: its forces are the step's
 };

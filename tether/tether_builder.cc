@@ -281,7 +281,8 @@ std::unique_ptr<TetherBody> BuildTether(const TetherParams& params, const Capsul
       t->capsule_contact_shape_ = static_cast<int>(shapes.size());
       shapes.push_back(shell);
     }
-    t->soft_contacts_ = std::make_unique<SoftContacts>(std::move(shapes), options.soft_contact_boxes);
+    t->soft_contacts_ = std::make_unique<SoftContacts>(std::move(shapes), options.soft_contact_boxes,
+                                                       options.friction_passes);
     t->springs_->SetSoftContacts(t->soft_contacts_.get());
   }
 

@@ -71,6 +71,7 @@ struct TetherBuildOptions {
   // contact rows: no Bullet colliders then.
   bool soft_contacts = false;
   std::vector<ContactBox> soft_contact_boxes;
+  int friction_passes = 1;                 // soft contacts' solves per step (SoftContacts)
   double tether_contact_stiffness = 1e5;   // N/m per metre of tether
   double tether_contact_damping = 100;     // N s/m per metre of tether
   double capsule_contact_stiffness = 1e5;  // N/m per shell contact point

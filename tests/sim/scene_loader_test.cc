@@ -459,7 +459,7 @@ TEST(SceneBadInput, UnknownKeyNamesLineAndSuggestsTheNearestKey) {
   // a key far from every known one lists them instead
   EXPECT_THAT(LoadError(MinimalArm() + "physics:\n  color: red\n"),
               ContainsRegex(At("bad\\.yaml", 5, "physics\\.color") +
-                            "unknown key \\(expected one of: dt, gravity, solver_iterations, contact\\)"));
+                            "unknown key \\(expected one of: dt, gravity, solver_iterations, contact, friction_passes\\)"));
   // nested maps too
   EXPECT_THAT(LoadError(MinimalArm() + "capsule:\n  magnet: {radius: 0.005, remanance: 1.4}\n"),
               ContainsRegex(At("bad\\.yaml", 5, "capsule\\.magnet\\.remanance") +

@@ -3,11 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include <gtest/gtest.h>
 
 #include "magnetics/cylinder_field.h"
+#include "sim/scene_chain.h"
 #include "sim/scene_error.h"
+#include "sim/scene_loader.h"
 #include "sim/world.h"
 #include "tests/sim/pressed_capsule_scene.h"
 
@@ -161,6 +164,25 @@ TEST(World, SameSceneGivesBitIdenticalState) {
     std::printf("%s contacts: state hash after 1000 steps: %016llx\n", soft ? "soft" : "bullet",
                 static_cast<unsigned long long>(hashes[0]));
     EXPECT_EQ(hashes[0], hashes[1]);
+  }
+}
+
+// physics.friction_passes (a scene key) reaches the soft contacts: one solve per step with 1 (the
+// default), up to that many with more, while the drag scene's tether falls onto the floor and its
+// capsule settles against the plate.
+TEST(World, FrictionPassesReachTheSoftContacts) {
+  for (int passes : {1, 3}) {
+    const Scene scene = LoadScene(std::string(CAPSIM_SOURCE_DIR) + "/scenes/drag.yaml",
+                                  {"physics.friction_passes=" + std::to_string(passes)});
+    ArmModel arm;
+    arm.chain = LoadSceneChain(scene);
+    World world(scene, &arm);
+    int most = 0;
+    for (int i = 0; i < 300; ++i) {
+      ASSERT_TRUE(world.Step().ok());
+      most = std::max(most, world.tether().soft_contacts()->passes());
+    }
+    EXPECT_EQ(most, passes);
   }
 }
 

@@ -59,7 +59,7 @@ struct FloorTether {
   // A free tether (no clamp, no capsule), 20 mm links, laid straight along the floor's x (tilted
   // with it) with its axis `lift` above the surface plus its radius.
   FloorTether(int links, double friction, double tilt, double lift, double damping = 1e-4,
-              double contact_damping = 100) {
+              double contact_damping = 100, int friction_passes = 1) {
     params.links = links;
     params.length = 0.02 * links;
     params.mass = 0.001 * links;
@@ -70,6 +70,7 @@ struct FloorTether {
     o.soft_contacts = true;
     o.soft_contact_boxes = {Floor(friction, tilt)};
     o.tether_contact_damping = contact_damping;
+    o.friction_passes = friction_passes;
     Eigen::Isometry3d X_WR(Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitY()));
     X_WR.translation() = X_WR.linear() * Eigen::Vector3d(-0.5 * params.length, 0, 0.5 * params.diameter + lift);
     std::string error;
@@ -125,10 +126,15 @@ TEST(SoftContacts, TetherRestsOnTheFloorWithItsWeightCarried) {
 // a = g (sin a - mu cos a), ~1.1 m/s^2: the coefficient recovered from the measured acceleration
 // (over 0.2-0.5 s, after the landing) is mu within 5 %, the tolerance to which the passes iterate
 // the slide damper to mu f_n (measured 0.3076).
-TEST(SoftContacts, TetherOnAnInclineSticksBelowTheFrictionAngleAndSlidesAbove) {
+// For every number of friction passes: 1 (friction lagged by a step), 2 (one re-solve: most steps
+// end at the limit, where the bristle cap matters) and 4.
+class FrictionPasses : public ::testing::TestWithParam<int> {};
+
+TEST_P(FrictionPasses, TetherOnAnInclineSticksBelowTheFrictionAngleAndSlidesAbove) {
   const double mu = 0.3;
+  const int passes = GetParam();
   {
-    FloorTether t(10, mu, 0.2, 0);
+    FloorTether t(10, mu, 0.2, 0, 1e-4, 100, passes);
     for (int i = 0; i < 100; ++i) ASSERT_TRUE(t.Step(1e-3));
     const Eigen::Vector3d start = t.CentreOfMass();
     for (int i = 0; i < 1000; ++i) ASSERT_TRUE(t.Step(1e-3)) << "step " << i;
@@ -136,7 +142,7 @@ TEST(SoftContacts, TetherOnAnInclineSticksBelowTheFrictionAngleAndSlidesAbove) {
   }
   {
     const double tilt = 0.4;
-    FloorTether t(10, mu, tilt, 0);
+    FloorTether t(10, mu, tilt, 0, 1e-4, 100, passes);
     for (int i = 0; i < 200; ++i) ASSERT_TRUE(t.Step(1e-3));
     const Eigen::Vector3d p0 = t.CentreOfMass();
     for (int i = 0; i < 150; ++i) ASSERT_TRUE(t.Step(1e-3));
@@ -149,16 +155,62 @@ TEST(SoftContacts, TetherOnAnInclineSticksBelowTheFrictionAngleAndSlidesAbove) {
     EXPECT_NEAR(mu_measured, mu, 0.05 * mu);
   }
 }
+TEST(SoftContacts, RejectsFrictionPassesOutsideItsRange) {
+  EXPECT_THROW(SoftContacts({}, {}, 0), std::invalid_argument);
+  EXPECT_THROW(SoftContacts({}, {}, SoftContacts::kMaxPasses + 1), std::invalid_argument);
+  EXPECT_NO_THROW(SoftContacts({}, {}, SoftContacts::kMaxPasses));
+}
 
 // Dropped 5 mm with friction and tether damping, the total energy (kinetic, gravity, joint and
 // contact springs) never grows: backward Euler on passive springs and dampers, and friction only
 // dissipates. Bound per step 1e-9 J (round-off and the first-order bristle reset at a stick/slide
 // change, ~(mu f_n)^2 / 2k ~ 1e-10 J per contact).
-TEST(SoftContacts, DroppedTetherNeverGainsEnergy) {
-  FloorTether t(10, 0.3, 0, 0.005);
+TEST_P(FrictionPasses, DroppedTetherNeverGainsEnergy) {
+  FloorTether t(10, 0.3, 0, 0.005, 1e-4, 100, GetParam());
   EXPECT_LT(t.MaxEnergyRise(1000), 1e-9);  // NaN (a failed step) fails it too
   EXPECT_LT(t.tether->KineticEnergy(), 1e-9);  // and it came to rest
 }
+// A tether pulled sideways at one end by a force ramping to 1.2x its whole friction over 1 s: the
+// links near the pull slide first, the others stick, and between them links sit at the cone's
+// edge, where the passes run out (it swings about its far end). The friction the floor takes,
+// summed over the links, stays within the cone: on average within 1 % (measured 1.003-1.004
+// with 1, 2 and 4 passes), at every step within 10 % (1.06: the lagged or unconverged mode of a
+// single step). Without the bristle cap (soft_contacts.cc, Commit), a contact kept sticking
+// outside the cone carried its excess on: 1.035 / 1.76 with 2 passes, 1.042 / 1.86 with 4.
+TEST_P(FrictionPasses, FrictionStaysInTheConeWhileATetherIsPulledSideways) {
+  const double mu = 0.3;
+  FloorTether t(10, mu, 0, 0, 1e-4, 100, GetParam());
+  for (int i = 0; i < 100; ++i) ASSERT_TRUE(t.Step(1e-3));  // settled
+  const double limit = mu * t.params.mass * kG;
+  const int pulled = t.tether->TetherLinkIndex(t.params.links - 1);
+  const Eigen::Vector3d c0 = t.CentreOfMass();
+  double sum_ratio = 0, max_ratio = 0;
+  int n = 0;
+  for (int i = 0; i < 1500; ++i) {
+    const double f = 1.2 * limit * std::min(1.0, i / 1000.0);
+    t.tether->multibody()->addLinkForce(pulled, btVector3(0, f, 0));
+    ASSERT_TRUE(t.Step(1e-3)) << "step " << i;
+    double ft = 0, fn = 0;
+    for (int k = 0; k < t.params.links; ++k) {
+      const Eigen::Vector3d F = t.tether->soft_contacts()->ForceOnBox(0, k);
+      ft += F.head<2>().norm();
+      fn += std::max(0.0, -F.z());
+    }
+    if (i >= 300) {  // from 0.36x the friction on (the ratio is of the pull-carrying forces)
+      sum_ratio += ft / (mu * fn);
+      max_ratio = std::max(max_ratio, ft / (mu * fn));
+      ++n;
+    }
+  }
+  const Eigen::Vector3d c1 = t.CentreOfMass();
+  std::printf("passes %d: friction / cone mean %.4f max %.4f; COM moved %.3f m\n", GetParam(),
+              sum_ratio / n, max_ratio, (c1 - c0).y());
+  EXPECT_GT((c1 - c0).y(), 0.1);  // it moved: the pull beat the friction
+  EXPECT_LT(sum_ratio / n, 1.01);
+  EXPECT_LT(max_ratio, 1.1);
+}
+
+INSTANTIATE_TEST_SUITE_P(SoftContacts, FrictionPasses, ::testing::Values(1, 2, 4));
 
 // The case that blew up before the articulated solve was written about the joint pivots (eb7ff3d):
 // a 30-link free tether with light joint damping (1e-5, the scenes'), every velocity perturbed by up

@@ -94,7 +94,12 @@ barriers:
     friction: 0.2
 
 physics:
-  dt: 0.001
+  # 2 ms: the tables do not move with the step (4 trials each, lateral mean / max, mm: sine 2.285 /
+  # 8.12 at 0.5 ms, 2.306 / 8.16 at 1 ms, 2.299 / 8.14 at 2 ms, 2.332 / 8.23 at 5 ms; line 0.606 at
+  # 0.5 and 1 ms, 0.597 at 2 ms; the stiffest tether of the sweep, 8 trials, the same at 1 and 2 ms)
+  # and the loop runs twice as fast (issue 4). Measured with the soft contacts; Bullet's contact
+  # rows were measured at 1 ms only.
+  dt: 0.002
   gravity: [0, 0, -9.81]
   # the tether and capsule touch the floor and plate through soft contacts solved with the tether's
   # springs, O(links): the 4-trial sine ran 11x faster than real time with them, ~1x with Bullet's

@@ -27,10 +27,15 @@
 namespace capsim::sim {
 namespace {
 
+// The soft contacts run the scene's tether (30 links of 20 mm); Bullet's rows, O(links^2), 10 links.
+// (Links of 60 mm and longer snag on the posts with the soft contacts, whose two points per link
+// leave the link's middle free to catch a post's edge: 6 and 8 links stall at 1 and 2 ms, 10 links
+// at 2 ms; from 12 links on the lag agrees within 1 mm at 1 and 2 ms.)
 Scene DragScene(double dt, const std::string& contact) {
-  return LoadScene(std::string(CAPSIM_SOURCE_DIR) + "/scenes/drag.yaml",
-                   {"tether.links=10", "physics.solver_iterations=10", "run.duration=7",
-                    "physics.dt=" + std::to_string(dt), "physics.contact=" + contact});
+  std::vector<std::string> set = {"physics.solver_iterations=10", "run.duration=7",
+                                  "physics.dt=" + std::to_string(dt), "physics.contact=" + contact};
+  if (contact == "bullet") set.push_back("tether.links=10");
+  return LoadScene(std::string(CAPSIM_SOURCE_DIR) + "/scenes/drag.yaml", set);
 }
 
 // Lag d (m) of the capsule magnet behind the EPM along +x at which the magnetic pull along x equals
@@ -110,8 +115,10 @@ class PhysicsDrag : public ::testing::TestWithParam<std::string> {
     if (it == runs.end()) it = runs.emplace(key, RunDrag(DragScene(dt, contact))).first;
     return it->second;
   }
-  const DragTrace& coarse() const { return Trace(GetParam(), 1e-3); }
-  const DragTrace& fine() const { return Trace(GetParam(), 5e-4); }
+  // the scene's 2 ms on the soft contacts; Bullet's rows at 1 ms (where they were measured)
+  double coarse_dt() const { return GetParam() == "soft" ? 2e-3 : 1e-3; }
+  const DragTrace& coarse() const { return Trace(GetParam(), coarse_dt()); }
+  const DragTrace& fine() const { return Trace(GetParam(), 0.5 * coarse_dt()); }
 };
 
 // Follows, sliding at the friction limit. While it slides, the mean pull along the plate is
@@ -120,8 +127,8 @@ class PhysicsDrag : public ::testing::TestWithParam<std::string> {
 // stick-slip and its sideways wander (~1 cm), over which the averages are taken. The lag that
 // pull needs is bounded by the magnetic model's friction-limited lag for a capsule sliding with
 // its heading along the local field (+5 mm for the pitch and wander the point model leaves out).
-// Measured (10 links, 10 iterations): lag 4.7 cm (Bullet's rows), 6.1 cm (soft contacts) against
-// the model's 7.1 cm: the capsule pitched toward the EPM also rocks forward on its rounded ends,
+// Measured: lag 4.7 cm (Bullet's rows, 10 links, 10 iterations), 5.1 cm (soft contacts, the scene's
+// 30 links at 2 ms; 5.0 at 1 ms) against the model's 7.1 cm: the capsule pitched toward the EPM also rocks forward on its rounded ends,
 // which needs less pull than sliding, so the model's lag is an upper bound, not a prediction.
 TEST_P(PhysicsDrag, CapsuleFollowsEpmSlidingAtTheFrictionLimit) {
   const Scene s = DragScene(1e-3, GetParam());
@@ -131,7 +138,7 @@ TEST_P(PhysicsDrag, CapsuleFollowsEpmSlidingAtTheFrictionLimit) {
   const double mu = std::min(s.capsule.friction, s.barriers[0].friction);
   const double tether_drag = s.tether.friction * s.tether.mass * -s.physics.gravity.z();
   const double lag_hi = FrictionLimitedLag(s, coarse_->X_WE_end, tether_drag);
-  std::printf("lag %.4f m (dt 0.5 ms: %.4f m), model bound %.4f m; pull %.3f N, mu N %.3f N; travel capsule %.4f m, EPM %.4f m\n",
+  std::printf("lag %.4f m (half the step: %.4f m), model bound %.4f m; pull %.3f N, mu N %.3f N; travel capsule %.4f m, EPM %.4f m\n",
               coarse_->mean_lag, fine_->mean_lag, lag_hi, coarse_->mean_pull,
               mu * coarse_->mean_normal, coarse_->capsule_travel, coarse_->epm_travel);
   EXPECT_GT(coarse_->epm_travel, 0.11);  // 12 cm scripted, minus the servo's start-up

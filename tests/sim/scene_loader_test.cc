@@ -112,7 +112,7 @@ TEST(SceneLoader, PaperScenesReadWhatTheFilesSay) {
   EXPECT_DOUBLE_EQ(line.epm.radius, 0.0508);
   EXPECT_DOUBLE_EQ(line.epm.remanence, 1.48);
   EXPECT_DOUBLE_EQ(line.capsule.mass, 0.012);
-  EXPECT_DOUBLE_EQ(line.physics.dt, 0.001);
+  EXPECT_DOUBLE_EQ(line.physics.dt, 0.002);
   EXPECT_EQ(line.magnetics.model, magnetics::WrenchModel::kExactPoint);
   EXPECT_EQ(line.run.seed, 1u);
   ASSERT_EQ(line.barriers.size(), 3u);

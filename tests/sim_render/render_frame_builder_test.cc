@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "sim/sim_render/render_frame_builder.h"
@@ -24,7 +25,8 @@ TEST(RenderFrameBuilderTest, CapsuleAndTetherItemsSitAtTheWorldPoses) {
   ArmModel arm;
   arm.chain = LoadSceneChain(scene);
   World world(scene, &arm);
-  for (int i = 0; i < 20; ++i) ASSERT_TRUE(world.Step().ok());
+  const int steps = 20;
+  for (int i = 0; i < steps; ++i) ASSERT_TRUE(world.Step().ok());
   world.tether().RefreshKinematics();
   const FrameState state = FrameStateFromWorld(world);
   RenderFrameBuilder builder(scene);
@@ -53,7 +55,9 @@ TEST(RenderFrameBuilderTest, CapsuleAndTetherItemsSitAtTheWorldPoses) {
   // overlays: trace starts with one point (no polyline yet), EPM axis along Ez, time in the text
   ASSERT_EQ(frame.arrows.size(), 1u);
   EXPECT_LT((frame.arrows[0].direction_W - world.X_WE().linear().col(2)).norm(), 1e-12);
-  EXPECT_NE(frame.text.find("t = 0.02 s"), std::string::npos) << frame.text;
+  char time_text[32];
+  std::snprintf(time_text, sizeof time_text, "t = %.2f s", steps * scene.physics.dt);
+  EXPECT_NE(frame.text.find(time_text), std::string::npos) << frame.text << " (expected " << time_text << ")";
   // barriers are outlines: 6 polylines (2 loops of 5 points, 4 uprights) whose corners are the
   // box's, i.e. at the half-size from its centre along each axis (boxes in drag.yaml are axis-aligned)
   ASSERT_EQ(frame.polylines.size(), 6 * scene.barriers.size());

@@ -83,7 +83,7 @@ void ParseRunSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, 
   RunSpec& run = scene->run;
   r.Read("duration", &run.duration, Range::LeftOpen(0, 1e6));
   r.Read("seed", &run.seed);
-  r.Read("log_rate", &run.log_rate, Range::LeftOpen(0, 1e6));
+  const bool log_rate_given = r.Read("log_rate", &run.log_rate, Range::LeftOpen(0, 1e6));
   r.Read("trials", &run.trials, 1, 10000);
   r.Finish();
   // cross-section: physics is parsed before run
@@ -99,7 +99,8 @@ void ParseRunSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, 
   } else if (!scene_yaml::RateFitsStep(run.log_rate, scene->physics.dt)) {
     r.Fail("log_rate", "expected a rate whose period is a whole number of physics steps (physics.dt = " +
                            scene_yaml::FormatNumber(scene->physics.dt) + " s), got " +
-                           scene_yaml::FormatNumber(run.log_rate) + " Hz");
+                           scene_yaml::FormatNumber(run.log_rate) + " Hz" +
+                           (log_rate_given ? "" : " (the default; set run.log_rate)"));
   }
 }
 

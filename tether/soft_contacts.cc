@@ -224,15 +224,23 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
         a.k = shape.stiffness;
         a.c = shape.damping;
         a.mu = std::min(shape.friction, boxes_[b].friction);
-        if (!bristle.touching) {
+        const bool fresh = !bristle.touching;
+        if (fresh) {
           bristle.touching = true;
           bristle.s_W.setZero();
           bristle.sliding = false;
         }
-        // start from the mode the contact ended the last step in (most steps then need one pass)
+        // start from the mode the contact ended the last step in (most steps then need one pass);
+        // a new one from the mode its stick force at the unconstrained speed, k delta n - D v_p,
+        // asks for (with one pass nothing would correct a stick outside the cone in its first step:
+        // a point landing with a sideways speed on a frictionless floor would stop for a step)
         if (bristle.sliding) {
           a.mode = Mode::kSlide;
           a.slide_damping = bristle.slide_damping;
+        } else if (fresh) {
+          a.force = a.k * a.delta * a.n - (a.c + h * a.k) * v_p_free;
+          a.v_end = v_p_free;
+          Reclassify(&a, true);
         }
         a.s = bristle.s_W - a.n * a.n.dot(bristle.s_W);  // onto today's tangent plane
         active_.push_back(a);
@@ -319,7 +327,7 @@ bool SoftContacts::Update(const ArticulatedSolver& solver) {
   return changed;
 }
 
-bool SoftContacts::Reclassify(Active* contact) const {
+bool SoftContacts::Reclassify(Active* contact, bool exact) const {
   Active& a = *contact;
   const Eigen::Vector3d& v_end = a.v_end;
   bool changed = false;
@@ -352,6 +360,8 @@ bool SoftContacts::Reclassify(Active* contact) const {
                std::abs(wanted - a.slide_damping) * vt_norm > kForceTolerance) {
       a.slide_damping = wanted;
       changed = true;
+    } else if (exact) {
+      a.slide_damping = wanted;  // within the dead band: no re-solve, but the next step's is exact
     }
   }
   return changed;
@@ -368,6 +378,17 @@ void SoftContacts::Commit(const ArticulatedSolver& solver) {
       continue;
     }
     if (!forces_current_) a.force = EndForce(a, solver, &a.v_end);
+    if (a.speculative && !(a.force.dot(a.n) > 0)) {
+      // a speculative contact that does not push by the end of the step never touched (with the
+      // passes run out, or one pass, the solve kept its spring-damper: it damped the point's
+      // approach, or pulled on a point leaving): reported as no contact, no bristle kept
+      a.mode = Mode::kOff;
+      bristle.touching = false;
+      a.force.setZero();
+      a.delta_end = 0;
+      a.s_end.setZero();
+      continue;
+    }
     const Eigen::Vector3d& v_end = a.v_end;
     const Eigen::Vector3d vt = v_end - a.n * a.n.dot(v_end);
     // stick: the bristle stretches with the point's tangential material velocity; slide: it is
@@ -382,7 +403,7 @@ void SoftContacts::Commit(const ArticulatedSolver& solver) {
     if (stretch > limit) bristle.s_W *= limit / stretch;
     // the next step starts in the mode this step's end asks for (with one pass: lagged friction)
     Active next = a;
-    Reclassify(&next);
+    Reclassify(&next, true);
     a.delta_end = a.delta - h_ * a.n.dot(v_end);
     a.s_end = bristle.s_W;
     bristle.sliding = next.mode == Mode::kSlide;

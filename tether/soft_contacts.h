@@ -48,7 +48,12 @@
 // solved. The step's end decides the modes the next step starts in, and the bristle is capped at
 // the cone, k |s| <= mu f_n (a contact kept sticking outside the cone when the passes ran out
 // would otherwise carry its excess friction into every later step). With passes = 1 (the default)
-// friction is lagged by one step: no re-solve, the modes and slide dampers of the step before.
+// friction is lagged by one step: no re-solve, the modes and slide dampers of the step before (a
+// new contact starts in the mode its stick force at the unconstrained speed asks for); and a
+// speculative contact then acts through its whole step even where it does not push by its end (its
+// spring starts at the touch: it damps the point's normal motion for that step, a pull if the
+// point leaves; passive, and the energy tests in tests/tether/soft_contacts_test.cc run with one
+// pass), reported as no contact.
 // Measured on the sine scene (2 trials, 30 s): lateral mean 2.621 mm with 1 pass, 2.604 with 2
 // (1.8 solves per step), 2.614 with 4 (2.7 solves, 45 % of the steps at the limit: tether links
 // at the cone's edge flip stick <-> slide from pass to pass); without the cap, 2 passes gave 6.4 mm.
@@ -180,8 +185,9 @@ class SoftContacts {
   static int CandidateCount(const ContactShape& shape);
   Eigen::Matrix3d Impedance(const Active& a) const;  // D of the current mode
   // The mode a contact's end-of-step force and velocity (force, v_end) ask for; true if that
-  // changes its mode or its slide damper by more than the tolerances.
-  bool Reclassify(Active* a) const;
+  // changes its mode or its slide damper by more than the tolerances (a 5 % dead band on the
+  // damper, to spare a re-solve). exact: the damper is set even within the dead band.
+  bool Reclassify(Active* a, bool exact = false) const;
   Eigen::Vector3d EndForce(const Active& c, const ArticulatedSolver& solver, Eigen::Vector3d* v_end) const;
 
   std::vector<ContactShape> shapes_;

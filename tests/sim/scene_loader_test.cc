@@ -404,7 +404,7 @@ TEST(SceneOverride, ValidatesOverriddenValuesLikeFileValues) {
 TEST(SceneLoader, RejectsRatesThatAreNotAWholeNumberOfSteps) {
   EXPECT_THAT(LoadError(MinimalArm(), {"physics.dt=0.004"}),
               ContainsRegex("run\\.log_rate: expected a rate whose period is a whole number of physics "
-                            "steps \\(physics\\.dt = 0\\.004 s\\), got 100 Hz"));
+                            "steps \\(physics\\.dt = 0\\.004 s\\), got 100 Hz \\(the default; set run\\.log_rate\\)"));
   EXPECT_THAT(LoadError(MinimalArm(), {"physics.dt=0.004", "run.log_rate=50", "control.rate=100"}),
               ContainsRegex("control\\.rate: expected a rate whose period is a whole number of physics steps"));
   const std::string sine = SourcePath("scenes/sine.yaml");

@@ -210,6 +210,22 @@ TEST_P(FrictionPasses, FrictionStaysInTheConeWhileATetherIsPulledSideways) {
   EXPECT_LT(max_ratio, 1.1);
 }
 
+// Landing on a frictionless floor with a sideways speed, the tether keeps it: no contact may
+// stick, not even in its first step (with one pass a new contact started sticking until its first
+// step's end: the landing stopped 99 % of the sideways speed, h D / m ~ 2 per link). Within 0.1 %:
+// only the joints' and the contacts' normal damping act, and neither along y.
+TEST_P(FrictionPasses, LandingOnAFrictionlessFloorKeepsTheSidewaysSpeed) {
+  FloorTether t(10, 0.0, 0, 0.002, 1e-4, 100, GetParam());
+  const double speed = 0.1;  // m/s along y, the whole tether
+  t.tether->multibody()->setBaseVel(btVector3(0, speed, 0));
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(t.Step(1e-3));  // it lands after ~20 ms
+  ASSERT_GT(t.tether->soft_contacts()->ActiveContacts(), 0);
+  const Eigen::Vector3d p0 = t.CentreOfMass();
+  for (int i = 0; i < 100; ++i) ASSERT_TRUE(t.Step(1e-3));
+  const double v = (t.CentreOfMass() - p0).y() / 0.1;
+  EXPECT_NEAR(v, speed, 1e-3 * speed) << GetParam() << " passes";
+}
+
 INSTANTIATE_TEST_SUITE_P(SoftContacts, FrictionPasses, ::testing::Values(1, 2, 4));
 
 // The case that blew up before the articulated solve was written about the joint pivots (eb7ff3d):
@@ -288,6 +304,11 @@ TEST(SoftContacts, WholeStepEqualsTheTwoStageUpdateWhileSliding) {
     FloorTether t(10, 0.3, 0, -2e-5);
     t.bare.world->SetWholeStep(whole);
     btMultiBody* mb = t.tether->multibody();
+    // at rest first, so that the contacts exist when it is pushed: a new contact's first mode is
+    // guessed from the unconstrained speed, which the two updates estimate differently (v + h F / m
+    // per body, Bullet's coupled v_free), and pushed at once the two runs differed by 8e-6 of the
+    // speeds; later modes follow from the end-of-step forces, which agree
+    for (int k = 0; k < 10; ++k) ASSERT_TRUE(t.Step(1e-3));
     mb->setBaseVel(btVector3(0.1, -0.05, 0));
     mb->setBaseOmega(btVector3(0, 0, 0.4));
     for (int k = 0; k < 200; ++k) {

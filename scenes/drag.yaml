@@ -6,9 +6,9 @@
 # pull along the plate beats friction (0.3 x ~2.45 N); it first pitches toward the field (moving
 # back ~5 mm in the first 2 s of the drag), then follows ~5 cm behind (5.0 cm on the soft contacts,
 # 4.6-4.7 cm with `--set physics.contact=bullet`), and stays there in the hold (static friction).
-# tests/sim/physics_drag_test.cc checks this for both contact models. 13 s simulated in 0.24 s
-# wall on the soft contacts (53x real time; 0.36 s at 1 ms), 23 s wall with Bullet's contact rows
-# (at 1 ms).
+# tests/sim/physics_drag_test.cc checks this for both contact models. `capsim run` simulates the
+# 13 s in ~0.2 s wall on the soft contacts (50-70x real time; its first 2 s in bench/'s
+# BM_DragRealTimeFactor: 62x), 23 s wall with Bullet's contact rows (at 1 ms).
 # SI units; angles in rad.
 #
 # Shared geometry with line.yaml and sine.yaml (a test checks it): world z up; floor top at z = 0;
@@ -85,7 +85,7 @@ barriers:
 physics:
   # 2 ms, as the line and sine: the drag does not move with the step (final capsule x 0.3510 /
   # 0.3511 / 0.3510 m, mean lag 4.99 / 5.03 / 5.09 cm, peak plate force 2.62 / 2.62 / 2.61 N at
-  # 1 / 2 / 4 ms)
+  # 1 / 2 / 4 ms; 4 ms with --set run.log_rate=50, a whole number of steps)
   dt: 0.002
   gravity: [0, 0, -9.81]
   # tether and capsule touch the floor, plate and posts through soft contacts solved with the

@@ -93,16 +93,17 @@ barriers:
     friction: 0.2
 
 physics:
-  # 2 ms: the tables do not move with the step (4 trials each, lateral mean / max, mm: sine 2.285 /
-  # 8.12 at 0.5 ms, 2.306 / 8.16 at 1 ms, 2.299 / 8.14 at 2 ms, 2.332 / 8.23 at 5 ms; line 0.606 at
-  # 0.5 and 1 ms, 0.597 at 2 ms; the stiffest tether of the sweep, 8 trials, the same at 1 and 2 ms)
-  # and the loop runs twice as fast (issue 4). Measured with the soft contacts; Bullet's contact
-  # rows were measured at 1 ms only.
+  # 2 ms: the tables do not move with the step (4 trials each, lateral mean / max, mm, at 71c2342:
+  # 4 friction passes: sine 2.285 / 8.12 at 0.5 ms, 2.306 / 8.16 at 1 ms, 2.299 / 8.14 at 2 ms,
+  # 2.332 / 8.23 at 5 ms; line 0.606 at 0.5 and 1 ms, 0.597 at 2 ms; with one pass, 1a9e63e: sine
+  # 2.311 / 2.312 and line 0.603 / 0.604 at 1 / 2 ms; the stiffest tether of the sweep, 8 trials,
+  # the same at 1 and 2 ms) and the loop runs twice as fast (issue 4). Measured with the soft
+  # contacts; Bullet's contact rows were measured at 1 ms only.
   dt: 0.002
   gravity: [0, 0, -9.81]
   # the tether and capsule touch the floor and plate through soft contacts solved with the tether's
-  # springs, O(links): the 4-trial sine ran 11x faster than real time with them, ~1x with Bullet's
-  # contact rows, and tracked as well (issue 4)
+  # springs, O(links): the 4-trial sine runs ~50x faster than real time with them (at 2 ms), ~1x
+  # with Bullet's contact rows (at 1 ms), and tracked as well (issue 4)
   contact: soft
   # Bullet's solver is left with nothing to solve with soft contacts; 10 for `--set physics.contact=bullet`
   solver_iterations: 10

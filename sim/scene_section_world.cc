@@ -61,7 +61,8 @@ void ParsePhysicsSection(const scene_yaml::SourceInfo& src, const YAML::Node& no
     else if (contact == "bullet") p.soft_contact = false;
     else r.Fail("contact", "expected soft or bullet, got '" + contact + "'");
   }
-  r.Read("friction_passes", &p.friction_passes, 1, PhysicsSpec::kMaxFrictionPasses);
+  if (r.Read("friction_passes", &p.friction_passes, 1, PhysicsSpec::kMaxFrictionPasses) && !p.soft_contact)
+    r.Fail("friction_passes", "expected only with contact: soft (Bullet's contact rows have no friction passes)");
   r.Finish();
 }
 

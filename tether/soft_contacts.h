@@ -10,7 +10,8 @@
 // the same linear solve as the springs.
 //
 // Model. Each body carries contact points: spheres fixed in the body (tether links: P spheres of
-// the tether radius on the axis at x = ((j + 1/2) / P - 1/2) l, the half-link midpoints for P = 2;
+// the tether radius on the axis at x = ((j + 1/2) / P - 1/2) l, the half-link midpoints for P = 2,
+// with P = max(2, ceil(l / 2 diameters)) in the tether builder;
 // a pill-shaped capsule: the two centres of its end hemispheres, radius = the shell radius), or the
 // two rims of a rounded cylinder (the flat-ended capsule shell: per rim the point of the rim circle
 // deepest toward the box, plus four fixed rim points when the axis is within 30 deg of the box
@@ -21,7 +22,8 @@
 // velocity since the contact began (stick), until the tangential part exceeds the Coulomb cone
 // mu f_n (mu = the smaller of the body's and the box's coefficient, as for Bullet's contacts here):
 // then the contact slides, its tangential force a damper -D_t v_t whose D_t makes it mu f_n at the
-// slip speed (iterated over the passes), and the bristle is reset to that force. A damper cannot
+// slip speed (of the step before, or iterated over the passes), and the bristle is reset to that
+// force. A damper cannot
 // reverse the slip (a constant friction force can, and did: it pumped energy into 40-link tethers
 // when the passes ran out), so every mode is passive. Rolling moves the material point at the
 // contact by nothing, so it stretches no bristle: rolling is free, as for a rigid contact. Tether
@@ -40,7 +42,8 @@
 // spring-damper to the end of the step (no release within a step: passive, at the cost of a pull
 // of at most k times the separation reached within the step; releasing contacts whose linearized
 // force turned to a pull made whole chains of contacts flip, ran out of passes and pumped energy,
-// issue 4); a speculative one that does not push at the end of the step is dropped. After a solve
+// issue 4); a speculative one that does not push at the end of the step is dropped (re-solved
+// without it while passes remain). After a solve
 // each contact's end-of-step force is checked: a sticking force outside the cone mu max(f_n, 0)
 // makes it slide, a sliding contact whose damper would need more than the stick impedance sticks,
 // and a sliding one whose slip speed changed by more than 5 % gets its D_t again; any change
@@ -54,9 +57,11 @@
 // spring starts at the touch: it damps the point's normal motion for that step, a pull if the
 // point leaves; passive, and the energy tests in tests/tether/soft_contacts_test.cc run with one
 // pass), reported as no contact.
-// Measured on the sine scene (2 trials, 30 s): lateral mean 2.621 mm with 1 pass, 2.604 with 2
-// (1.8 solves per step), 2.614 with 4 (2.7 solves, 45 % of the steps at the limit: tether links
-// at the cone's edge flip stick <-> slide from pass to pass); without the cap, 2 passes gave 6.4 mm.
+// Measured on the sine scene (2 trials, 30 s, dt 1 ms, 1a9e63e): lateral mean 2.621 mm with 1
+// pass, 2.604 with 2 (1.8 solves per step), 2.614 with 4 (2.7 solves, 45 % of the steps at the
+// limit: tether links at the cone's edge flip stick <-> slide from pass to pass); without the cap,
+// 2 passes gave 6.4 mm. A slide damper carried into the next step while f_n drops (a lift-off)
+// gives friction above the cone for that step: bounded, one step long.
 // A resting tether sinks by its weight per length / stiffness (0.49 N/m / 1e5 N/m^2 = 5 um at the
 // defaults) and does not creep while it sticks (the bristle holds it).
 #include <vector>
@@ -130,7 +135,7 @@ class SoftContacts {
 
   // Start of a step h (positions cached by forwardKinematics; velocities v_free after Bullet's
   // pass, or the start-of-step v for the whole step, where the solve adds the rest): finds the
-  // contacts, all sticking. "Free" below means these velocities. free_acceleration (whole step;
+  // contacts, each in the mode it ended the last step in (a new one: see above). "Free" below means these velocities. free_acceleration (whole step;
   // per body, index link + 1, (alpha, a) of the COM, world axes): what the step's forces would add
   // to them, used only to find the speculative contacts (gaps closed within the step) as with
   // v_free: a capsule pulled by newtons at a barrier closes ~1 mm per step from rest.

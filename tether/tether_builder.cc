@@ -259,9 +259,12 @@ std::unique_ptr<TetherBody> BuildTether(const TetherParams& params, const Capsul
     std::vector<int> links;
     if (options.tether_collides)
       for (int k = 0; k < N; ++k) links.push_back(t->TetherLinkIndex(k));
+    // contact points at most two tether diameters apart: with two per link, links of 60 mm (6 mm
+    // tether) caught a post's edge with their free middle (tests/sim/physics_drag_test.cc)
+    const int points_per_link = std::max(2, static_cast<int>(std::ceil(l / (4 * d.radius) - 1e-9)));
     std::vector<ContactShape> shapes =
         TetherLinkShapes(links, l, d.radius, params.friction, options.tether_contact_stiffness,
-                         options.tether_contact_damping);
+                         options.tether_contact_damping, points_per_link);
     if (capsule) {
       // the shell as the Bullet collider above describes it: a pill (two end-hemisphere centres,
       // radius = the shell radius) or a cylinder with rims rounded by end_radius

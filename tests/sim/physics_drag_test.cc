@@ -5,10 +5,11 @@
 //    f_z - m g) plus the tether's sliding drag; the lag is bounded by the one the magnetic model
 //    alone gives (capsule heading along the local field, as the statics test checks);
 //  - it never penetrates the plate by more than 1 mm (the bound);
-//  - the result does not hinge on the step: dt = 1 ms and 0.5 ms agree.
+//  - the result does not hinge on the step: halving it changes little (soft contacts: the scene's
+//    2 ms against 1 ms; Bullet's rows: 1 ms against 0.5 ms).
 // All of it for both contact models (physics.contact: soft, the scene's, and bullet's rows).
-// Shortened for the test suite: 10 links of 60 mm instead of 30 of 20 mm (same tether), 10 solver
-// iterations, and 7 s (1 s settle + 6 s = 12 cm of the 20 cm drag).
+// Shortened for the test suite: 7 s (1 s settle + 6 s = 12 cm of the 20 cm drag); for Bullet's
+// rows also 10 links of 60 mm instead of 30 of 20 mm (same tether) and 10 solver iterations.
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -28,13 +29,11 @@ namespace capsim::sim {
 namespace {
 
 // The soft contacts run the scene's tether (30 links of 20 mm); Bullet's rows, O(links^2), 10 links.
-// (Links of 60 mm and longer snag on the posts with the soft contacts, whose two points per link
-// leave the link's middle free to catch a post's edge: 6 and 8 links stall at 1 and 2 ms, 10 links
-// at 2 ms; from 12 links on the lag agrees within 1 mm at 1 and 2 ms.)
-Scene DragScene(double dt, const std::string& contact) {
+Scene DragScene(double dt, const std::string& contact, int links = 0) {
   std::vector<std::string> set = {"physics.solver_iterations=10", "run.duration=7",
                                   "physics.dt=" + std::to_string(dt), "physics.contact=" + contact};
-  if (contact == "bullet") set.push_back("tether.links=10");
+  if (contact == "bullet") links = 10;
+  if (links > 0) set.push_back("tether.links=" + std::to_string(links));
   return LoadScene(std::string(CAPSIM_SOURCE_DIR) + "/scenes/drag.yaml", set);
 }
 
@@ -158,11 +157,25 @@ TEST_P(PhysicsDrag, CapsuleNeverPenetratesTheBarrierBeyondOneMillimetre) {
 
 // Halving the step changes the drag little: the lag and the travel within 5 mm (~10 % of the lag;
 // the capsule's stick-slip along the plate moves it by a few mm either way; measured 3.0 mm with
-// Bullet's rows, < 0.1 mm with the soft contacts).
+// Bullet's rows at 1 / 0.5 ms, 0.5 mm with the soft contacts at 2 / 1 ms).
 TEST_P(PhysicsDrag, HalvingTheStepChangesTheDragLittle) {
   ASSERT_TRUE(fine().summary.ok) << fine().summary.status;
   EXPECT_NEAR(fine().mean_lag, coarse().mean_lag, 0.005);
   EXPECT_NEAR(fine().capsule_travel, coarse().capsule_travel, 0.005);
+}
+
+// A coarse tether follows too: with two contact points per link, links of 60 mm and longer caught
+// a post's edge with their free middle and held the capsule back (6 and 8 links stalled at 1 and
+// 2 ms, 10 links at 2 ms: the capsule moved 2.5 cm of the EPM's 12); the points are now at most
+// two tether diameters apart (tether_builder.cc). A coarser tether drags a little more (6 and 10
+// links: 6.3 cm of travel against the 30-link tether's 7.0); a snag left 2.5 cm, so at least 80 %.
+TEST(PhysicsDragCoarse, CoarseTethersDoNotSnagOnThePosts) {
+  const DragTrace fine_tether = RunDrag(DragScene(2e-3, "soft"));
+  for (int links : {6, 10}) {
+    const DragTrace t = RunDrag(DragScene(2e-3, "soft", links));
+    ASSERT_TRUE(t.summary.ok) << t.summary.status;
+    EXPECT_GT(t.capsule_travel, 0.8 * fine_tether.capsule_travel) << links << " links";
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Contact, PhysicsDrag, ::testing::Values("soft", "bullet"),

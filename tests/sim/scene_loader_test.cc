@@ -411,8 +411,19 @@ TEST(SceneLoader, RejectsRatesThatAreNotAWholeNumberOfSteps) {
   EXPECT_NO_THROW(LoadScene(sine, {"physics.dt=0.004", "run.log_rate=50", "control.rate=250"}));
   EXPECT_NO_THROW(LoadScene(sine, {"physics.dt=0.002"}));
   EXPECT_NO_THROW(LoadScene(sine, {"physics.dt=0.0002"}));
+  EXPECT_NO_THROW(LoadScene(sine, {"physics.dt=0.000333333333333333"}));  // 1/3 ms to 15 digits
   EXPECT_THAT(LoadError(MinimalArm(), {"physics.dt=0.001", "run.log_rate=300"}),
               ContainsRegex("run\\.log_rate: .* got 300 Hz"));
+}
+
+// friction_passes belongs to the soft contacts; with Bullet's rows it would be ignored.
+TEST(SceneLoader, RejectsFrictionPassesWithBulletContacts) {
+  const std::string sine = SourcePath("scenes/sine.yaml");
+  EXPECT_NO_THROW(LoadScene(sine, {"physics.friction_passes=4"}));
+  EXPECT_THAT(LoadError(MinimalArm(), {"physics.friction_passes=2"}),
+              ContainsRegex("physics\\.friction_passes: expected only with contact: soft"));
+  EXPECT_THAT(LoadError(MinimalArm(), {"physics.contact=soft", "physics.friction_passes=17"}),
+              ContainsRegex("physics\\.friction_passes: expected an integer in \\[1, 16\\], got 17"));
 }
 
 TEST(SceneOverride, RejectsMalformedAssignments) {

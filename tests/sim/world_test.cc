@@ -182,7 +182,11 @@ TEST(World, FrictionPassesReachTheSoftContacts) {
       ASSERT_TRUE(world.Step().ok());
       most = std::max(most, world.tether().soft_contacts()->passes());
     }
-    EXPECT_EQ(most, passes);
+    // 1: never more than one; 3: a re-solve happened, never more than 3 (the settling has contacts
+    // at the cone's edge)
+    if (passes == 1) EXPECT_EQ(most, 1);
+    else EXPECT_GT(most, 1);
+    EXPECT_LE(most, passes);
   }
 }
 

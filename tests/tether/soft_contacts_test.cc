@@ -5,6 +5,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -96,11 +97,11 @@ struct FloorTether {
     return tether->KineticEnergy() + tether->GravityEnergy(Eigen::Vector3d(0, 0, -kG)) +
            tether->ElasticEnergy() + tether->soft_contacts()->ElasticEnergy();
   }
-  // Steps 1 ms `steps` times; the largest rise of TotalEnergy over one step, J (NaN: a step failed).
-  double MaxEnergyRise(int steps) {
+  // Steps h `steps` times; the largest rise of TotalEnergy over one step, J (NaN: a step failed).
+  double MaxEnergyRise(int steps, double h = 1e-3) {
     double previous = TotalEnergy(), max_rise = 0;
     for (int i = 0; i < steps; ++i) {
-      if (!Step(1e-3)) return std::nan("");
+      if (!Step(h)) return std::nan("");
       const double e = TotalEnergy();
       max_rise = std::max(max_rise, e - previous);
       previous = e;
@@ -124,35 +125,41 @@ TEST(SoftContacts, TetherRestsOnTheFloorWithItsWeightCarried) {
 // On a plane tilted below the friction angle (tan 0.2 = 0.20 < mu = 0.3) the tether stays put (the
 // bristles hold it: < 10 um in 1 s); above it (tan 0.4 = 0.42) it slides down with
 // a = g (sin a - mu cos a), ~1.1 m/s^2: the coefficient recovered from the measured acceleration
-// (over 0.2-0.5 s, after the landing) is mu within 5 %, the tolerance to which the passes iterate
-// the slide damper to mu f_n (measured 0.3076).
+// (over 0.2-0.5 s, after the landing) is mu within 2 % (measured 0.3009 at 1 ms, 0.3018-0.3019 at
+// 2 ms, for 1, 2 and 4 passes; 0.3076 before each step's end set the next slide damper exactly,
+// without the passes' 5 % dead band).
 // For every number of friction passes: 1 (friction lagged by a step), 2 (one re-solve: most steps
-// end at the limit, where the bristle cap matters) and 4.
-class FrictionPasses : public ::testing::TestWithParam<int> {};
+// end at the limit, where the bristle cap matters) and 4; each at 1 ms and at the scenes' 2 ms.
+class FrictionPasses : public ::testing::TestWithParam<std::tuple<int, double>> {
+ protected:
+  int passes() const { return std::get<0>(GetParam()); }
+  double h() const { return std::get<1>(GetParam()); }
+  int Steps(double seconds) const { return static_cast<int>(std::lround(seconds / h())); }
+};
 
 TEST_P(FrictionPasses, TetherOnAnInclineSticksBelowTheFrictionAngleAndSlidesAbove) {
   const double mu = 0.3;
-  const int passes = GetParam();
   {
-    FloorTether t(10, mu, 0.2, 0, 1e-4, 100, passes);
-    for (int i = 0; i < 100; ++i) ASSERT_TRUE(t.Step(1e-3));
+    FloorTether t(10, mu, 0.2, 0, 1e-4, 100, passes());
+    for (int i = 0; i < Steps(0.1); ++i) ASSERT_TRUE(t.Step(h()));
     const Eigen::Vector3d start = t.CentreOfMass();
-    for (int i = 0; i < 1000; ++i) ASSERT_TRUE(t.Step(1e-3)) << "step " << i;
+    for (int i = 0; i < Steps(1.0); ++i) ASSERT_TRUE(t.Step(h())) << "step " << i;
     EXPECT_LT((t.CentreOfMass() - start).norm(), 1e-5);
   }
   {
     const double tilt = 0.4;
-    FloorTether t(10, mu, tilt, 0, 1e-4, 100, passes);
-    for (int i = 0; i < 200; ++i) ASSERT_TRUE(t.Step(1e-3));
+    FloorTether t(10, mu, tilt, 0, 1e-4, 100, passes());
+    for (int i = 0; i < Steps(0.2); ++i) ASSERT_TRUE(t.Step(h()));
     const Eigen::Vector3d p0 = t.CentreOfMass();
-    for (int i = 0; i < 150; ++i) ASSERT_TRUE(t.Step(1e-3));
+    for (int i = 0; i < Steps(0.15); ++i) ASSERT_TRUE(t.Step(h()));
     const Eigen::Vector3d p1 = t.CentreOfMass();
-    for (int i = 0; i < 150; ++i) ASSERT_TRUE(t.Step(1e-3));
+    for (int i = 0; i < Steps(0.15); ++i) ASSERT_TRUE(t.Step(h()));
     const Eigen::Vector3d p2 = t.CentreOfMass();
     const double a = ((p2 - p1) - (p1 - p0)).norm() / (0.15 * 0.15);
     EXPECT_GT(a, 0.5 * kG * (std::sin(tilt) - mu * std::cos(tilt)));  // it slides, accelerating
     const double mu_measured = (std::sin(tilt) - a / kG) / std::cos(tilt);
-    EXPECT_NEAR(mu_measured, mu, 0.05 * mu);
+    std::printf("passes %d, h %g: mu measured %.4f\n", passes(), h(), mu_measured);
+    EXPECT_NEAR(mu_measured, mu, 0.02 * mu);
   }
 }
 TEST(SoftContacts, RejectsFrictionPassesOutsideItsRange) {
@@ -166,44 +173,44 @@ TEST(SoftContacts, RejectsFrictionPassesOutsideItsRange) {
 // dissipates. Bound per step 1e-9 J (round-off and the first-order bristle reset at a stick/slide
 // change, ~(mu f_n)^2 / 2k ~ 1e-10 J per contact).
 TEST_P(FrictionPasses, DroppedTetherNeverGainsEnergy) {
-  FloorTether t(10, 0.3, 0, 0.005, 1e-4, 100, GetParam());
-  EXPECT_LT(t.MaxEnergyRise(1000), 1e-9);  // NaN (a failed step) fails it too
+  FloorTether t(10, 0.3, 0, 0.005, 1e-4, 100, passes());
+  EXPECT_LT(t.MaxEnergyRise(Steps(1.0), h()), 1e-9);  // NaN (a failed step) fails it too
   EXPECT_LT(t.tether->KineticEnergy(), 1e-9);  // and it came to rest
 }
 // A tether pulled sideways at one end by a force ramping to 1.2x its whole friction over 1 s: the
 // links near the pull slide first, the others stick, and between them links sit at the cone's
 // edge, where the passes run out (it swings about its far end). The friction the floor takes,
-// summed over the links, stays within the cone: on average within 1 % (measured 1.003-1.004
-// with 1, 2 and 4 passes), at every step within 10 % (1.06: the lagged or unconverged mode of a
-// single step). Without the bristle cap (soft_contacts.cc, Commit), a contact kept sticking
+// summed over the links, stays within the cone: on average within 1 % (measured 0.984-0.993
+// with 1, 2 and 4 passes at 1 and 2 ms), at every step within 10 % (1.02-1.08: the lagged or
+// unconverged mode of a single step). Without the bristle cap (soft_contacts.cc, Commit), a contact kept sticking
 // outside the cone carried its excess on: 1.035 / 1.76 with 2 passes, 1.042 / 1.86 with 4.
 TEST_P(FrictionPasses, FrictionStaysInTheConeWhileATetherIsPulledSideways) {
   const double mu = 0.3;
-  FloorTether t(10, mu, 0, 0, 1e-4, 100, GetParam());
-  for (int i = 0; i < 100; ++i) ASSERT_TRUE(t.Step(1e-3));  // settled
+  FloorTether t(10, mu, 0, 0, 1e-4, 100, passes());
+  for (int i = 0; i < Steps(0.1); ++i) ASSERT_TRUE(t.Step(h()));  // settled
   const double limit = mu * t.params.mass * kG;
   const int pulled = t.tether->TetherLinkIndex(t.params.links - 1);
   const Eigen::Vector3d c0 = t.CentreOfMass();
   double sum_ratio = 0, max_ratio = 0;
   int n = 0;
-  for (int i = 0; i < 1500; ++i) {
-    const double f = 1.2 * limit * std::min(1.0, i / 1000.0);
+  for (int i = 0; i < Steps(1.5); ++i) {
+    const double f = 1.2 * limit * std::min(1.0, i * h() / 1.0);
     t.tether->multibody()->addLinkForce(pulled, btVector3(0, f, 0));
-    ASSERT_TRUE(t.Step(1e-3)) << "step " << i;
+    ASSERT_TRUE(t.Step(h())) << "step " << i;
     double ft = 0, fn = 0;
     for (int k = 0; k < t.params.links; ++k) {
       const Eigen::Vector3d F = t.tether->soft_contacts()->ForceOnBox(0, k);
       ft += F.head<2>().norm();
       fn += std::max(0.0, -F.z());
     }
-    if (i >= 300) {  // from 0.36x the friction on (the ratio is of the pull-carrying forces)
+    if (i * h() >= 0.3) {  // from 0.36x the friction on (the ratio is of the pull-carrying forces)
       sum_ratio += ft / (mu * fn);
       max_ratio = std::max(max_ratio, ft / (mu * fn));
       ++n;
     }
   }
   const Eigen::Vector3d c1 = t.CentreOfMass();
-  std::printf("passes %d: friction / cone mean %.4f max %.4f; COM moved %.3f m\n", GetParam(),
+  std::printf("passes %d, h %g: friction / cone mean %.4f max %.4f; COM moved %.3f m\n", passes(), h(),
               sum_ratio / n, max_ratio, (c1 - c0).y());
   EXPECT_GT((c1 - c0).y(), 0.1);  // it moved: the pull beat the friction
   EXPECT_LT(sum_ratio / n, 1.01);
@@ -215,18 +222,19 @@ TEST_P(FrictionPasses, FrictionStaysInTheConeWhileATetherIsPulledSideways) {
 // step's end: the landing stopped 99 % of the sideways speed, h D / m ~ 2 per link). Within 0.1 %:
 // only the joints' and the contacts' normal damping act, and neither along y.
 TEST_P(FrictionPasses, LandingOnAFrictionlessFloorKeepsTheSidewaysSpeed) {
-  FloorTether t(10, 0.0, 0, 0.002, 1e-4, 100, GetParam());
+  FloorTether t(10, 0.0, 0, 0.002, 1e-4, 100, passes());
   const double speed = 0.1;  // m/s along y, the whole tether
   t.tether->multibody()->setBaseVel(btVector3(0, speed, 0));
-  for (int i = 0; i < 50; ++i) ASSERT_TRUE(t.Step(1e-3));  // it lands after ~20 ms
+  for (int i = 0; i < Steps(0.05); ++i) ASSERT_TRUE(t.Step(h()));  // it lands after ~20 ms
   ASSERT_GT(t.tether->soft_contacts()->ActiveContacts(), 0);
   const Eigen::Vector3d p0 = t.CentreOfMass();
-  for (int i = 0; i < 100; ++i) ASSERT_TRUE(t.Step(1e-3));
+  for (int i = 0; i < Steps(0.1); ++i) ASSERT_TRUE(t.Step(h()));
   const double v = (t.CentreOfMass() - p0).y() / 0.1;
-  EXPECT_NEAR(v, speed, 1e-3 * speed) << GetParam() << " passes";
+  EXPECT_NEAR(v, speed, 1e-3 * speed) << passes() << " passes, h " << h();
 }
 
-INSTANTIATE_TEST_SUITE_P(SoftContacts, FrictionPasses, ::testing::Values(1, 2, 4));
+INSTANTIATE_TEST_SUITE_P(SoftContacts, FrictionPasses,
+                         ::testing::Combine(::testing::Values(1, 2, 4), ::testing::Values(1e-3, 2e-3)));
 
 // The case that blew up before the articulated solve was written about the joint pivots (eb7ff3d):
 // a 30-link free tether with light joint damping (1e-5, the scenes'), every velocity perturbed by up

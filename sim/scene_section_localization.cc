@@ -52,7 +52,9 @@ void ParseTriplet(const scene_yaml::SourceInfo& src, const YAML::Node& node,
   r.Finish();
 }
 
-void ParseSensors(MapReader* parent, SensorsSpec* s) {
+// dt: the physics step, which the sensors' sample periods must be whole numbers of (they are
+// sampled after physics steps: another period would jitter by a step, a rate other than written)
+void ParseSensors(MapReader* parent, SensorsSpec* s, double dt) {
   MapReader r = parent->Map("sensors");
   if (r.Read("method", &s->method) && s->method != "dipole-inversion" && s->method != "field-map")
     r.Fail("method", "expected dipole-inversion or field-map, got '" + s->method + "'");
@@ -79,7 +81,9 @@ void ParseSensors(MapReader* parent, SensorsSpec* s) {
     h.Read("noise", &s->hall.noise, Range::Closed(0, 1));
     h.Read("bias", &s->hall.bias, Range::Closed(0, 1));
     h.Read("resolution", &s->hall.resolution, Range::Closed(0, 1));
-    h.Read("rate", &s->hall.rate, Range::LeftOpen(0, 1e5));
+    if (h.Read("rate", &s->hall.rate, Range::LeftOpen(0, 1e5)) && !scene_yaml::RateFitsStep(s->hall.rate, dt))
+      h.Fail("rate", "expected a rate whose period is a whole number of physics steps (physics.dt = " +
+                         scene_yaml::FormatNumber(dt) + " s), got " + scene_yaml::FormatNumber(s->hall.rate) + " Hz");
     h.Finish();
     if ((s->hall.triplet[0].position - s->hall.triplet[1].position).norm() < 1e-4)
       h.Fail("triplets", "expected the two triplets at least 0.1 mm apart");
@@ -89,7 +93,9 @@ void ParseSensors(MapReader* parent, SensorsSpec* s) {
     ImuSpec& imu = s->imu;
     m.Read("position", &imu.position, Range::Closed(-0.02, 0.02));
     m.Read("rpy", &imu.rpy, Range::Closed(-7, 7));
-    m.Read("rate", &imu.rate, Range::LeftOpen(0, 1e5));
+    if (m.Read("rate", &imu.rate, Range::LeftOpen(0, 1e5)) && !scene_yaml::RateFitsStep(imu.rate, dt))
+      m.Fail("rate", "expected a rate whose period is a whole number of physics steps (physics.dt = " +
+                         scene_yaml::FormatNumber(dt) + " s), got " + scene_yaml::FormatNumber(imu.rate) + " Hz");
     m.Read("accel_noise", &imu.accel_noise, Range::Closed(0, 100));
     m.Read("accel_bias", &imu.accel_bias, Range::Closed(0, 100));
     m.Read("gyro_noise", &imu.gyro_noise, Range::Closed(0, 10));
@@ -128,7 +134,7 @@ void ParseLocalizationSection(const scene_yaml::SourceInfo& src, const YAML::Nod
   if (r.Read("mode", &loc.mode) && loc.mode != "truth-noise" && loc.mode != "sensors")
     r.Fail("mode", "expected truth-noise or sensors, got '" + loc.mode + "'");
   r.Read("noise", &loc.noise, Range::Closed(0, 1));
-  ParseSensors(&r, &loc.sensors);
+  ParseSensors(&r, &loc.sensors, scene->physics.dt);
   r.Finish();
 }
 

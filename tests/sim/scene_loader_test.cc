@@ -399,8 +399,9 @@ TEST(SceneOverride, ValidatesOverriddenValuesLikeFileValues) {
               ContainsRegex("--set physics\\.dt=-1e-3: physics\\.dt: expected a finite number in \\(0, 0\\.01\\]"));
 }
 
-// The control and logging loops count physics steps: a rate between whole step counts would run
-// at another rate (100 Hz at dt = 4 ms ran the controller at 83 Hz, silently).
+// The control and logging loops count physics steps, and the capsule's sensors are sampled after
+// steps: a rate between whole step counts would run at another rate (100 Hz at dt = 4 ms ran the
+// controller at 83 Hz, silently) or jitter by a step.
 TEST(SceneLoader, RejectsRatesThatAreNotAWholeNumberOfSteps) {
   EXPECT_THAT(LoadError(MinimalArm(), {"physics.dt=0.004"}),
               ContainsRegex("run\\.log_rate: expected a rate whose period is a whole number of physics "
@@ -408,12 +409,27 @@ TEST(SceneLoader, RejectsRatesThatAreNotAWholeNumberOfSteps) {
   EXPECT_THAT(LoadError(MinimalArm(), {"physics.dt=0.004", "run.log_rate=50", "control.rate=100"}),
               ContainsRegex("control\\.rate: expected a rate whose period is a whole number of physics steps"));
   const std::string sine = SourcePath("scenes/sine.yaml");
-  EXPECT_NO_THROW(LoadScene(sine, {"physics.dt=0.004", "run.log_rate=50", "control.rate=250"}));
+  EXPECT_NO_THROW(LoadScene(sine, {"physics.dt=0.004", "run.log_rate=50", "control.rate=250",
+                                   "localization.sensors.hall.rate=125", "localization.sensors.imu.rate=250"}));
   EXPECT_NO_THROW(LoadScene(sine, {"physics.dt=0.002"}));
   EXPECT_NO_THROW(LoadScene(sine, {"physics.dt=0.0002"}));
   EXPECT_NO_THROW(LoadScene(sine, {"physics.dt=0.000333333333333333"}));  // 1/3 ms to 15 digits
   EXPECT_THAT(LoadError(MinimalArm(), {"physics.dt=0.001", "run.log_rate=300"}),
               ContainsRegex("run\\.log_rate: .* got 300 Hz"));
+  // the capsule's sensors are sampled after physics steps too
+  auto sine_error = [&](const std::string& set) -> std::string {
+    try {
+      LoadScene(sine, {set});
+    } catch (const SceneError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_THAT(sine_error("localization.sensors.hall.rate=300"),
+              ContainsRegex("localization\\.sensors\\.hall\\.rate: expected a rate whose period is a whole number"));
+  EXPECT_THAT(sine_error("localization.sensors.imu.rate=300"),
+              ContainsRegex("localization\\.sensors\\.imu\\.rate: expected a rate whose period is a whole number"));
+  EXPECT_EQ(sine_error("localization.sensors.imu.rate=250"), "");
 }
 
 // friction_passes belongs to the soft contacts; with Bullet's rows it would be ignored.

@@ -68,12 +68,9 @@ void ParseControlSection(const scene_yaml::SourceInfo& src, const YAML::Node& no
   if (!node.IsDefined() || node.IsNull()) return;
   MapReader r(src, node, "control");
   const bool rate_given = r.Read("rate", &p.rate, Range::LeftOpen(0, 1e5));
-  if (!scene_yaml::RateFitsStep(p.rate, scene->physics.dt)) {  // physics is parsed before control
-    r.Fail("rate", "expected a rate whose period is a whole number of physics steps (physics.dt = " +
-                       scene_yaml::FormatNumber(scene->physics.dt) + " s), got " +
-                       scene_yaml::FormatNumber(p.rate) + " Hz" +
+  if (!scene_yaml::RateFitsStep(p.rate, scene->physics.dt))  // physics is parsed before control
+    r.Fail("rate", scene_yaml::RateStepMismatch(p.rate, scene->physics.dt) +
                        (rate_given ? "" : " (the default; set control.rate)"));
-  }
   std::string model;
   if (r.Read("model", &model)) {
     if (!magnetics::ParseWrenchModel(model.c_str(), &p.model) ||

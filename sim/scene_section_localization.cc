@@ -82,8 +82,7 @@ void ParseSensors(MapReader* parent, SensorsSpec* s, double dt) {
     h.Read("bias", &s->hall.bias, Range::Closed(0, 1));
     h.Read("resolution", &s->hall.resolution, Range::Closed(0, 1));
     if (h.Read("rate", &s->hall.rate, Range::LeftOpen(0, 1e5)) && !scene_yaml::RateFitsStep(s->hall.rate, dt))
-      h.Fail("rate", "expected a rate whose period is a whole number of physics steps (physics.dt = " +
-                         scene_yaml::FormatNumber(dt) + " s), got " + scene_yaml::FormatNumber(s->hall.rate) + " Hz");
+      h.Fail("rate", scene_yaml::RateStepMismatch(s->hall.rate, dt));
     h.Finish();
     if ((s->hall.triplet[0].position - s->hall.triplet[1].position).norm() < 1e-4)
       h.Fail("triplets", "expected the two triplets at least 0.1 mm apart");
@@ -94,8 +93,7 @@ void ParseSensors(MapReader* parent, SensorsSpec* s, double dt) {
     m.Read("position", &imu.position, Range::Closed(-0.02, 0.02));
     m.Read("rpy", &imu.rpy, Range::Closed(-7, 7));
     if (m.Read("rate", &imu.rate, Range::LeftOpen(0, 1e5)) && !scene_yaml::RateFitsStep(imu.rate, dt))
-      m.Fail("rate", "expected a rate whose period is a whole number of physics steps (physics.dt = " +
-                         scene_yaml::FormatNumber(dt) + " s), got " + scene_yaml::FormatNumber(imu.rate) + " Hz");
+      m.Fail("rate", scene_yaml::RateStepMismatch(imu.rate, dt));
     m.Read("accel_noise", &imu.accel_noise, Range::Closed(0, 100));
     m.Read("accel_bias", &imu.accel_bias, Range::Closed(0, 100));
     m.Read("gyro_noise", &imu.gyro_noise, Range::Closed(0, 10));

@@ -98,11 +98,8 @@ void ParseRunSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, 
                            scene_yaml::FormatNumber(1 / scene->physics.dt) + " Hz, got " +
                            scene_yaml::FormatNumber(run.log_rate));
   } else if (!scene_yaml::RateFitsStep(run.log_rate, scene->physics.dt)) {
-    r.Fail("log_rate", "expected a rate whose period is a whole number of physics steps (physics.dt = " +
-                           scene_yaml::FormatNumber(scene->physics.dt) + " s), got " +
-                           scene_yaml::FormatNumber(run.log_rate) + " Hz" +
+    r.Fail("log_rate", scene_yaml::RateStepMismatch(run.log_rate, scene->physics.dt) +
                            (log_rate_given ? "" : " (the default; set run.log_rate)"));
-  }
-}
+  }}
 
 }  // namespace capsim::sim

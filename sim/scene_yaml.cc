@@ -38,6 +38,11 @@ bool RateFitsStep(double rate, double dt) {
   return whole >= 1 && std::abs(steps - whole) <= 1e-9 * steps;
 }
 
+std::string RateStepMismatch(double rate, double dt) {
+  return "expected a rate whose period is a whole number of physics steps (physics.dt = " + FormatNumber(dt) +
+         " s), got " + FormatNumber(rate) + " Hz";
+}
+
 SourceInfo::SourceInfo(std::string file, std::string dir)
     : file_(std::move(file)), dir_(std::move(dir)) {}
 

@@ -66,6 +66,9 @@ std::string FormatNumber(double v);
 // loops that run at a rate (control, logging) count steps, so another rate would silently become
 // 1 / (round(1 / (rate dt)) dt).
 bool RateFitsStep(double rate, double dt);
+// The error for a rate that does not: "expected a rate whose period is a whole number of physics
+// steps (physics.dt = dt s), got rate Hz".
+std::string RateStepMismatch(double rate, double dt);
 // Short description of a node for "got ..." ("-1", "a list", "a map", "nothing").
 std::string Describe(const YAML::Node& node);
 // Joins a key path: Child("tether", "links") = "tether.links", Child("", "run") = "run".

@@ -1,9 +1,9 @@
 // Strict typed YAML readers for scenes (see scene_yaml.h).
 #include "sim/scene_yaml.h"
 
-#include <cmath>
 #include <algorithm>
 #include <climits>
+#include <cmath>
 #include <cstdint>
 #include <cctype>
 #include <filesystem>

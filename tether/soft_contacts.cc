@@ -240,7 +240,7 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
         } else if (fresh) {
           a.force = a.k * a.delta * a.n - (a.c + h * a.k) * v_p_free;
           a.v_end = v_p_free;
-          Reclassify(&a, true);
+          Reclassify(a, &a.mode, &a.slide_damping, true);
         }
         a.s = bristle.s_W - a.n * a.n.dot(bristle.s_W);  // onto today's tangent plane
         active_.push_back(a);
@@ -320,15 +320,16 @@ bool SoftContacts::Update(const ArticulatedSolver& solver) {
       changed = true;
       continue;
     }
-    changed = Reclassify(&a) || changed;
+    changed = Reclassify(a, &a.mode, &a.slide_damping) || changed;
   }
   // no change: every force and end velocity is that of the solve the step keeps (Commit's)
   forces_current_ = !changed;
   return changed;
 }
 
-bool SoftContacts::Reclassify(Active* contact, bool exact) const {
-  Active& a = *contact;
+bool SoftContacts::Reclassify(const Active& a, Mode* mode, double* damper, bool exact) const {
+  Mode m = *mode;
+  double sd = *damper;
   const Eigen::Vector3d& v_end = a.v_end;
   bool changed = false;
   // no release within the step: a contact found at its start stays a linear spring-damper to its
@@ -340,11 +341,11 @@ bool SoftContacts::Reclassify(Active* contact, bool exact) const {
   // mode changes whose effect on the force is below kForceTolerance do not ask for another
   // pass (a point resting at zero depth has f_n ~ 1e-16 N and slides at round-off speeds; its
   // slide damper mu f_n / |v_t| is a ratio of noise that changed on every pass)
-  if (a.mode == Mode::kStick) {
+  if (m == Mode::kStick) {
     if (ft.norm() > a.mu * fn + kForceTolerance) {
       // outside the cone: slide, starting from the stick impedance scaled down to the cone
-      a.mode = Mode::kSlide;
-      a.slide_damping = D * a.mu * fn / ft.norm();
+      m = Mode::kSlide;
+      sd = D * a.mu * fn / ft.norm();
       changed = true;
     }
   } else {
@@ -354,16 +355,18 @@ bool SoftContacts::Reclassify(Active* contact, bool exact) const {
     const double vt_norm = vt.norm();
     const double wanted = vt_norm > 0 ? a.mu * fn / vt_norm : (fn > 0 ? D : 0);
     if (wanted >= D) {
-      a.mode = Mode::kStick;
+      m = Mode::kStick;
       changed = true;
-    } else if (std::abs(wanted - a.slide_damping) > 0.05 * a.slide_damping &&
-               std::abs(wanted - a.slide_damping) * vt_norm > kForceTolerance) {
-      a.slide_damping = wanted;
+    } else if (std::abs(wanted - sd) > 0.05 * sd &&
+               std::abs(wanted - sd) * vt_norm > kForceTolerance) {
+      sd = wanted;
       changed = true;
     } else if (exact) {
-      a.slide_damping = wanted;  // within the dead band: no re-solve, but the next step's is exact
+      sd = wanted;  // within the dead band: no re-solve, but the next step's is exact
     }
   }
+  *mode = m;
+  *damper = sd;
   return changed;
 }
 
@@ -402,12 +405,13 @@ void SoftContacts::Commit(const ArticulatedSolver& solver) {
     const double stretch = bristle.s_W.norm();
     if (stretch > limit) bristle.s_W *= limit / stretch;
     // the next step starts in the mode this step's end asks for (with one pass: lagged friction)
-    Active next = a;
-    Reclassify(&next, true);
+    Mode next_mode = a.mode;
+    double next_damping = a.slide_damping;
+    Reclassify(a, &next_mode, &next_damping, true);
     a.delta_end = a.delta - h_ * a.n.dot(v_end);
     a.s_end = bristle.s_W;
-    bristle.sliding = next.mode == Mode::kSlide;
-    bristle.slide_damping = next.slide_damping;
+    bristle.sliding = next_mode == Mode::kSlide;
+    bristle.slide_damping = next_damping;
   }
 }
 

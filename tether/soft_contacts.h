@@ -189,10 +189,11 @@ class SoftContacts {
                   std::vector<Eigen::Vector3d>* centres_W) const;
   static int CandidateCount(const ContactShape& shape);
   Eigen::Matrix3d Impedance(const Active& a) const;  // D of the current mode
-  // The mode a contact's end-of-step force and velocity (force, v_end) ask for; true if that
-  // changes its mode or its slide damper by more than the tolerances (a 5 % dead band on the
-  // damper, to spare a re-solve). exact: the damper is set even within the dead band.
-  bool Reclassify(Active* a, bool exact = false) const;
+  // The mode and slide damper a contact's end-of-step force and velocity (force, v_end) ask for,
+  // updated in *mode, *damper (from a's, or Commit's copies for the next step); true if that
+  // changes the mode or the damper by more than the tolerances (a 5 % dead band on the damper, to
+  // spare a re-solve). exact: the damper is set even within the dead band.
+  bool Reclassify(const Active& a, Mode* mode, double* damper, bool exact = false) const;
   Eigen::Vector3d EndForce(const Active& c, const ArticulatedSolver& solver, Eigen::Vector3d* v_end) const;
 
   std::vector<ContactShape> shapes_;

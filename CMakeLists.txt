@@ -31,8 +31,14 @@ if(CAPSIM_WITH_SIM)
   add_subdirectory(tether)
   add_subdirectory(render)
 endif()
-add_subdirectory(sim)       # capsim_scene always; the simulator only with CAPSIM_WITH_SIM
+add_subdirectory(scene)     # capsim_scene: Bullet-free, in both configurations
 add_subdirectory(hardware)  # capsim_hardware, capsim-control: Eigen, yaml-cpp, urdfdom, CLI11
+if(CAPSIM_WITH_SIM)
+  add_subdirectory(sim)
+  add_subdirectory(sim_render)
+  add_subdirectory(sweep)
+  add_subdirectory(app)     # the capsim command line
+endif()
 
 if(CAPSIM_WITH_TESTS)
   enable_testing()

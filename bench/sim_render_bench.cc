@@ -9,9 +9,9 @@
 #include <filesystem>
 
 #include "render/renderer.h"
-#include "sim/sim_render/render_frame_builder.h"
-#include "sim/scene_chain.h"
-#include "sim/scene_loader.h"
+#include "sim_render/render_frame_builder.h"
+#include "scene/scene_chain.h"
+#include "scene/scene_loader.h"
 #include "sim/world.h"
 
 namespace capsim::sim {

@@ -18,8 +18,8 @@
 #include <benchmark/benchmark.h>
 
 #include "sim/run_open_loop.h"
-#include "sim/scene_chain.h"
-#include "sim/scene_loader.h"
+#include "scene/scene_chain.h"
+#include "scene/scene_loader.h"
 #include "sim/world.h"
 
 namespace {

@@ -1,4 +1,4 @@
-# Dependencies of scene loading (sim/scene*, sim/chain_loader: capsim_scene) and of the hardware
+# Dependencies of scene loading (scene/: capsim_scene) and of the hardware
 # program capsim-control: needed in both configurations, none of them Bullet, OSMesa or assimp.
 find_package(urdfdom REQUIRED)
 find_package(yaml-cpp REQUIRED)

@@ -19,7 +19,7 @@ if(CAPSIM_WITH_TESTS)
   if(CAPSIM_WITH_SIM)
     add_test(NAME hardware.link_check_catches_the_simulator
       COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:capsim>
-        -DLINK_TXT=${PROJECT_BINARY_DIR}/sim/CMakeFiles/capsim.dir/link.txt -P ${link_check})
+        -DLINK_TXT=${PROJECT_BINARY_DIR}/app/CMakeFiles/capsim.dir/link.txt -P ${link_check})
     set_tests_properties(hardware.link_check_catches_the_simulator PROPERTIES WILL_FAIL TRUE)
   endif()
 

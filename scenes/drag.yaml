@@ -19,7 +19,7 @@ arm:
   urdf: ../urdf/rv6sdl.urdf
   # Beside the workspace, facing it (+y): every point of the line and of the sine (amplitude
   # 5.5 cm) is reachable with the EPM above it, >= 0.73 rad from every joint limit, elbow up
-  # (tests/sim/scene_loader_test.cc, ScenePathsAreReachableWithTheEpmAboveThem).
+  # (tests/scene/scene_loader_test.cc, ScenePathsAreReachableWithTheEpmAboveThem).
   base: {position: [0.4, -0.6, 0.0], rpy: [0.0, 0.0, 1.5707963267948966]}
   # EPM centre at (0.2, 0, 0.12), Ez = -x world, flange axis pointing down (IK of the URDF chain).
   q0: [0.321750554, 0.770547685, 1.897619224, 0.0, 0.473425745, 1.892546881]

@@ -22,7 +22,7 @@ arm:
   urdf: ../urdf/rv6sdl.urdf
   # Beside the workspace, facing it (+y): every point of the line and of the sine (amplitude
   # 5.5 cm) is reachable with the EPM above it, >= 0.73 rad from every joint limit, elbow up
-  # (tests/sim/scene_loader_test.cc, ScenePathsAreReachableWithTheEpmAboveThem).
+  # (tests/scene/scene_loader_test.cc, ScenePathsAreReachableWithTheEpmAboveThem).
   base: {position: [0.4, -0.6, 0.0], rpy: [0.0, 0.0, 1.5707963267948966]}
   # EPM centre at (0.2, 0, 0.12), Ez = -x world, flange axis pointing down (IK of the URDF chain).
   q0: [0.321750554, 0.770547685, 1.897619224, 0.0, 0.473425745, 1.892546881]
@@ -117,7 +117,7 @@ run:
   log_rate: 100
   trials: 4                   # the paper's 4 trials (seeds seed..seed+3); --trials overrides
 
-control:                      # the paper's position + heading controller (sim/scene_section_control.cc)
+control:                      # the paper's position + heading controller (scene/scene_section_control.cc)
   rate: 100                   # Hz: localization, filtering and control, as in the paper
   # model: absent, so it follows magnetics.model (--set magnetics.model=dipole switches both)
   k_p: 80                     # N/(m s): f_dot_des = k_p e_p
@@ -156,7 +156,7 @@ localization:
   mode: truth-noise           # the paper's simulation; --set localization.mode=sensors runs the
                               # simulated Hall triplets + IMU through the estimator instead
   noise: 0.006                # m per axis, the paper's 6 mm standard deviation (truth-noise)
-  sensors:                    # sim/scene_section_localization.cc; figures chosen in its header
+  sensors:                    # scene/scene_section_localization.cc; figures chosen in its header
     method: dipole-inversion  # or field-map (the paper's map search; slower)
     map: {step: 0.002, extent: 0.3}
     hall:                     # TMAG5273A2-like 3-axis Hall: +-266 mT, 16-bit (8.1 uT LSB)

@@ -11,7 +11,7 @@
 #include "controller/sensor_frame.h"
 #include "sim/hall_sensor.h"
 #include "sim/imu_sensor.h"
-#include "sim/scene.h"
+#include "scene/scene.h"
 #include "sim/world.h"
 
 namespace capsim::sim {

@@ -10,13 +10,13 @@
 
 #include "controller/control_node.h"
 #include "sim/capsule_sensors.h"
-#include "sim/scene_error.h"
-#include "sim/scene_control_node.h"
-#include "sim/scene_trajectory.h"
+#include "scene/scene_error.h"
+#include "scene/scene_control_node.h"
+#include "scene/scene_trajectory.h"
 
 namespace capsim::sim {
 
-// SummaryKeys(): sim/summary_keys.cc (Bullet-free, for scene loading in the hardware build).
+// SummaryKeys(): scene/summary_keys.cc (Bullet-free, for scene loading in the hardware build).
 
 ClosedLoopSamples PoolSamples(const std::vector<ClosedLoopSamples>& trials) {
   ClosedLoopSamples pooled;

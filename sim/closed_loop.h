@@ -52,7 +52,7 @@
 #include "controller/control_node.h"
 #include "sim/gaussian_noise.h"
 #include "sim/run_open_loop.h"
-#include "sim/scene.h"
+#include "scene/scene.h"
 #include "sim/world.h"
 
 namespace capsim::sim {
@@ -107,7 +107,7 @@ struct ClosedLoopResult {
 // gets the fraction of the simulated duration done, every 1% of it. on_step, if set, sees the world
 // after every physics step (videos, extra probes); it must not change the world. Throws SceneError
 // on a scene without a trajectory or one the controller rejects. endpoint: the controller side
-// (nullptr: in process, sim/scene_control_node.h).
+// (nullptr: in process, scene/scene_control_node.h).
 ClosedLoopResult RunClosedLoop(const Scene& scene, const ArmModel& arm, const std::string& out_dir,
                                const std::function<void(double)>& progress = {},
                                const std::function<void(const World&)>& on_step = {},

@@ -13,7 +13,7 @@
 
 #include "magnetics/cylinder_magnet.h"
 #include "sim/gaussian_noise.h"
-#include "sim/scene.h"
+#include "scene/scene.h"
 
 namespace capsim::sim {
 

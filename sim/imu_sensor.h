@@ -19,7 +19,7 @@
 #include <Eigen/Geometry>
 
 #include "sim/gaussian_noise.h"
-#include "sim/scene.h"
+#include "scene/scene.h"
 
 namespace capsim::sim {
 

@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "controller/inverse_kinematics.h"
-#include "sim/scene_error.h"
+#include "scene/scene_error.h"
 
 namespace capsim::sim {
 

@@ -16,7 +16,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include "sim/scene.h"
+#include "scene/scene.h"
 #include "sim/world.h"
 
 namespace capsim::sim {

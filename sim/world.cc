@@ -19,7 +19,7 @@
 #include <bullet/BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 
 #include "sim/bullet_convert.h"
-#include "sim/scene_error.h"
+#include "scene/scene_error.h"
 
 namespace capsim::sim {
 namespace {

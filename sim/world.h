@@ -24,7 +24,7 @@
 
 #include "magnetics/wrench.h"
 #include "sim/arm_body.h"
-#include "sim/scene.h"
+#include "scene/scene.h"
 #include "tether/tether_builder.h"
 
 class btMultiBodyDynamicsWorld;

@@ -23,9 +23,9 @@
 #include "hardware/event_log.h"
 #include "hardware/links.h"
 #include "hardware/safety_guard.h"
-#include "sim/scene_chain.h"
-#include "sim/scene_control_node.h"
-#include "sim/scene_loader.h"
+#include "scene/scene_chain.h"
+#include "scene/scene_control_node.h"
+#include "scene/scene_loader.h"
 
 namespace {
 

@@ -22,8 +22,8 @@
 
 #include "controller/kinematic_chain.h"
 #include "magnetics/wrench.h"
-#include "sim/scene_chain.h"
-#include "sim/scene_loader.h"
+#include "scene/scene_chain.h"
+#include "scene/scene_loader.h"
 
 
 namespace capsim {

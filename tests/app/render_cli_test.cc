@@ -25,10 +25,10 @@
 #include "render/png_writer.h"
 #include "render/renderer.h"
 #include "sim/closed_loop.h"
-#include "sim/scene_chain.h"
-#include "sim/scene_loader.h"
-#include "sim/scene_trajectory.h"
-#include "sim/sim_render/render_frame_builder.h"
+#include "scene/scene_chain.h"
+#include "scene/scene_loader.h"
+#include "scene/scene_trajectory.h"
+#include "sim_render/render_frame_builder.h"
 #include "tests/app/cli_runner.h"
 
 
@@ -146,7 +146,7 @@ TEST(RenderCliTest, ClosedLoopVideoAndReplayDrawTheTether) {
   });
   ASSERT_EQ(states.size(), 3u);
   ASSERT_EQ(static_cast<int>(states.back().X_WK.size()), 10);
-  render::RenderOptions options;  // as sim/app/video_recorder.cc sets them
+  render::RenderOptions options;  // as app/video_recorder.cc sets them
   options.width = scene.render.width;
   options.height = scene.render.height;
   options.grid_z = scene.floor.pose.position.z() + 0.5 * scene.floor.size.z() + 1e-4;

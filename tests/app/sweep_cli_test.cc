@@ -23,7 +23,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "sim/sweep_runner.h"
+#include "sweep/sweep_runner.h"
 
 extern char** environ;
 

@@ -17,9 +17,9 @@
 #include "hardware/message_convert.h"
 #include "magnetics/cylinder_field.h"
 #include "memory_channel.h"
-#include "sim/scene_chain.h"
-#include "sim/scene_control_node.h"
-#include "sim/scene_loader.h"
+#include "scene/scene_chain.h"
+#include "scene/scene_control_node.h"
+#include "scene/scene_loader.h"
 
 namespace capsim::hardware {
 namespace {

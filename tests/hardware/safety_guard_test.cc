@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include "sim/scene_chain.h"
-#include "sim/scene_loader.h"
+#include "scene/scene_chain.h"
+#include "scene/scene_loader.h"
 
 namespace capsim::hardware {
 namespace {

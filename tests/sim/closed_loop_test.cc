@@ -13,8 +13,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "sim/scene_chain.h"
-#include "sim/scene_loader.h"
+#include "scene/scene_chain.h"
+#include "scene/scene_loader.h"
 
 namespace capsim::sim {
 namespace {

@@ -22,8 +22,8 @@
 #include "magnetics/cylinder_field.h"
 #include "magnetics/wrench.h"
 #include "sim/run_open_loop.h"
-#include "sim/scene_chain.h"
-#include "sim/scene_loader.h"
+#include "scene/scene_chain.h"
+#include "scene/scene_loader.h"
 
 namespace capsim::sim {
 namespace {

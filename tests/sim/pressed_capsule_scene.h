@@ -7,7 +7,7 @@
 
 #include <Eigen/Geometry>
 
-#include "sim/scene.h"
+#include "scene/scene.h"
 
 namespace capsim::sim::test_scenes {
 

@@ -15,9 +15,9 @@
 #include "sim/gaussian_noise.h"
 #include "sim/hall_sensor.h"
 #include "sim/imu_sensor.h"
-#include "sim/scene_control_node.h"
-#include "sim/scene_error.h"
-#include "sim/scene_loader.h"
+#include "scene/scene_control_node.h"
+#include "scene/scene_error.h"
+#include "scene/scene_loader.h"
 
 namespace capsim::sim {
 namespace {

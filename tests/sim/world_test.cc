@@ -8,9 +8,9 @@
 #include <gtest/gtest.h>
 
 #include "magnetics/cylinder_field.h"
-#include "sim/scene_chain.h"
-#include "sim/scene_error.h"
-#include "sim/scene_loader.h"
+#include "scene/scene_chain.h"
+#include "scene/scene_error.h"
+#include "scene/scene_loader.h"
 #include "sim/world.h"
 #include "tests/sim/pressed_capsule_scene.h"
 

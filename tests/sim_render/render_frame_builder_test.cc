@@ -7,10 +7,10 @@
 #include <cstdio>
 #include <sstream>
 
-#include "sim/sim_render/render_frame_builder.h"
-#include "sim/scene_chain.h"
-#include "sim/scene_loader.h"
-#include "sim/scene_trajectory.h"
+#include "sim_render/render_frame_builder.h"
+#include "scene/scene_chain.h"
+#include "scene/scene_loader.h"
+#include "scene/scene_trajectory.h"
 #include "sim/world.h"
 
 namespace capsim::sim {

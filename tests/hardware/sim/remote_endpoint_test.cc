@@ -14,9 +14,9 @@
 #include "hardware/links.h"
 #include "hardware/message_convert.h"
 #include "hardware/udp_channel.h"
-#include "sim/scene_chain.h"
-#include "sim/scene_control_node.h"
-#include "sim/scene_loader.h"
+#include "scene/scene_chain.h"
+#include "scene/scene_control_node.h"
+#include "scene/scene_loader.h"
 
 namespace capsim::sim {
 namespace {

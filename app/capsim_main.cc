@@ -1,0 +1,37 @@
+// capsim: the command-line front end. Subcommands live in app/*_command.cc and register
+// themselves through command_registry.h; this file only parses and maps failures to exit codes.
+#include <cstdio>
+#include <exception>
+#include <iostream>
+
+#include "app/command_registry.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"CapSim: magnetically driven tethered capsule simulator"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "capsim 0.1.0");
+  for (const auto& registrar : capsim::app::CommandRegistrars()) registrar(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fflush(stdout);
+    std::cerr << "capsim: " << e.what() << "\n";
+    return 2;
+  } catch (const capsim::app::UsageError& e) {
+    std::cerr << "capsim: " << e.what() << "\n";
+    return 2;
+  } catch (const capsim::app::RunFailure& e) {
+    std::cerr << "capsim: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "capsim: internal error: " << e.what() << "\n";
+    return 3;
+  }
+  return 0;
+}

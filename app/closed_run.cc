@@ -1,0 +1,125 @@
+// Closed-loop trials for `capsim run` (see closed_run.h).
+#include "app/closed_run.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/command_registry.h"
+#include "app/video_recorder.h"
+#include "sim/closed_loop.h"
+
+namespace capsim::app {
+namespace {
+
+// "\r[trial 2/4] [#########           ]  45%" on a terminal; nothing otherwise.
+class Progress {
+ public:
+  Progress(int trials) : trials_(trials), tty_(isatty(fileno(stderr)) != 0) {}
+  std::function<void(double)> For(int trial) {
+    if (!tty_) return {};
+    return [this, trial](double f) {
+      const int width = 30, filled = static_cast<int>(f * width + 0.5);
+      std::fprintf(stderr, "\r[trial %d/%d] [%s%s] %3d%%", trial + 1, trials_,
+                   std::string(filled, '#').c_str(), std::string(width - filled, ' ').c_str(),
+                   static_cast<int>(100 * f + 0.5));
+      std::fflush(stderr);
+    };
+  }
+  void Done() {
+    if (tty_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  int trials_;
+  bool tty_;
+};
+
+void WriteJson(const std::filesystem::path& file, const nlohmann::json& j) {
+  const std::filesystem::path tmp = file.string() + ".tmp";
+  std::ofstream out(tmp);
+  out << j.dump(2) << "\n";
+  out.close();
+  if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
+  std::filesystem::rename(tmp, file);
+}
+
+}  // namespace
+
+void RunClosedLoopTrials(const sim::Scene& scene, const sim::ArmModel& arm, const std::string& out,
+                         int trials, const TrialOptions& options) {
+  const std::filesystem::path dir(out);
+  std::vector<sim::ClosedLoopSamples> samples;
+  nlohmann::json per_trial = nlohmann::json::array();
+  std::vector<std::string> stopped;
+  Progress progress(trials);
+  for (int k = 0; k < trials; ++k) {
+    sim::Scene trial = scene;
+    trial.run.seed = scene.run.seed + static_cast<std::uint64_t>(k);
+    const std::filesystem::path trial_dir = trials == 1 ? dir : dir / ("trial_" + std::to_string(k));
+    if (trials > 1 && !out.empty() && !options.scene_path.empty()) {
+      WriteRunSource(trial_dir.string(), options.scene_path, options.sets,
+                     static_cast<long long>(trial.run.seed));
+    }
+    const sim::ClosedLoopResult r =
+        sim::RunClosedLoop(trial, arm, trial_dir.string(), progress.For(k), options.on_step);
+    samples.push_back(r.samples);
+    nlohmann::json t = sim::MetricsJson(r.samples);
+    t["seed"] = trial.run.seed;
+    t["dir"] = trial_dir.string();
+    t["status"] = r.run.status;
+    per_trial.push_back(t);
+    if (!r.run.ok) {
+      stopped.push_back("trial " + std::to_string(k) + " (seed " + std::to_string(trial.run.seed) +
+                        ") stopped: " + r.run.status);
+    }
+  }
+  progress.Done();
+  const sim::ClosedLoopSamples pooled = sim::PoolSamples(samples);
+  nlohmann::json summary = sim::MetricsJson(pooled);
+  if (trials > 1) {
+    summary["scene"] = scene.file;
+    summary["trials"] = per_trial;
+    summary["pooled"] = true;
+    summary["ok"] = stopped.empty();
+    WriteJson(dir / "summary.json", summary);
+  }
+  const std::vector<std::string> failed = sim::CheckExpect(scene, summary);
+  if (failed.empty() && !scene.expect.empty()) summary["expect"] = "passed";
+  auto get = [&](const char* key) {
+    return summary.contains(key) ? summary[key].get<double>() : std::nan("");
+  };
+  // no samples (a run shorter than the start-up transient): say so rather than print NaN
+  if (pooled.lateral_m.empty()) {
+    std::printf("%d trial(s), 0 samples after the start-up transient: no deviation figures\n", trials);
+  } else {
+    std::printf("%d trial(s), %zu samples: lateral deviation %.3f +- %.3f mm, max %.3f mm; "
+                "heading error %.4f +- %.4f rad, max %.4f rad\n",
+                trials, pooled.lateral_m.size(), get("lateral_deviation_mean_mm"),
+                get("lateral_deviation_std_mm"), get("lateral_deviation_max_mm"),
+                get("heading_error_mean_rad"), get("heading_error_std_rad"),
+                get("heading_error_max_rad"));
+  }
+  std::printf("max magnetic force %.4g N, max barrier contact force %.4g N; simulated %.2f s in "
+              "%.2f s wall (%.2fx real time)\n",
+              pooled.max_magnetic_force, pooled.max_barrier_force, pooled.simulated_time,
+              pooled.wall_time, get("real_time_factor"));
+  std::printf("results: %s\n", (dir / "summary.json").string().c_str());
+  std::fflush(stdout);
+  for (const std::string& f : failed) std::cerr << "capsim: bound failed: " << f << "\n";
+  if (!stopped.empty()) {
+    for (std::size_t i = 1; i < stopped.size(); ++i) std::cerr << "capsim: " << stopped[i] << "\n";
+    throw RunFailure(stopped.front());
+  }
+  if (!failed.empty()) {
+    throw RunFailure(std::to_string(failed.size()) + " expect bound(s) failed");
+  }
+}
+
+}  // namespace capsim::app

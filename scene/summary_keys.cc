@@ -1,0 +1,21 @@
+// The summary keys `expect:` may bound (see summary_keys.h); closed_loop.cc writes them.
+#include "scene/summary_keys.h"
+
+namespace capsim::sim {
+
+const std::vector<const char*>& SummaryKeys() {
+  static const std::vector<const char*> keys = {
+      "lateral_deviation_mean_mm", "lateral_deviation_std_mm",   "lateral_deviation_max_mm",
+      "heading_error_mean_rad",    "heading_error_std_rad",      "heading_error_max_rad",
+      "max_magnetic_force_N",      "max_barrier_contact_force_N", "simulated_time_s",
+      "wall_time_s",               "real_time_factor",
+      // the pose estimate against the truth (sim/closed_loop.h)
+      "estimate_position_error_mean_mm", "estimate_position_error_std_mm",
+      "estimate_position_error_max_mm",  "estimate_heading_error_mean_rad",
+      "estimate_heading_error_std_rad",  "estimate_heading_error_max_rad",
+      "estimate_rejected_ticks",
+  };
+  return keys;
+}
+
+}  // namespace capsim::sim

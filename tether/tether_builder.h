@@ -49,7 +49,7 @@ struct CapsuleBody {
   Eigen::Vector3d inertia = Eigen::Vector3d::Zero();  // principal moments about the COM in C, kg m^2; zero: solid capsule
   double friction = 0.3;   // Coulomb coefficient
   // rolling / spinning resistance, m: contact torque up to this length times the normal force
-  double rolling_friction = 1e-5;  // sim/scene.h CapsuleSpec says why it is not 0
+  double rolling_friction = 1e-5;  // scene/scene.h CapsuleSpec says why it is not 0
   double spinning_friction = 0;
   Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  // initial pose, C at the COM, Cz = heading
 };

@@ -22,6 +22,7 @@ include(CapsimHelpers)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
+add_subdirectory(common)    # the one input-error type (header only)
 add_subdirectory(magnetics)
 add_subdirectory(controller)
 # Scene loading (capsim_scene) and the hardware program need yaml-cpp, urdfdom and CLI11 in both.

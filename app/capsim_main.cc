@@ -1,8 +1,15 @@
 // capsim: the command-line front end. Subcommands live in app/*_command.cc and register
-// themselves through command_registry.h; this file only parses and maps failures to exit codes.
+// themselves through command_registry.h; this file parses and is the one place that turns a
+// failure into its one line on stderr and its exit code:
+//   0 ok; 1 the command ran but a run or a bound failed (RunFailure);
+//   2 bad input or an environment that cannot take the output (InputError, a command-line parse
+//     error, a file-system error such as an output folder that cannot be created);
+//   3 a defect of CapSim itself (any other exception): never a user's mistake.
 #include <cstdio>
 #include <exception>
 #include <iostream>
+
+#include <filesystem>
 
 #include "app/command_registry.h"
 
@@ -23,7 +30,10 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     std::cerr << "capsim: " << e.what() << "\n";
     return 2;
-  } catch (const capsim::app::UsageError& e) {
+  } catch (const capsim::InputError& e) {
+    std::cerr << "capsim: " << e.what() << "\n";
+    return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
     std::cerr << "capsim: " << e.what() << "\n";
     return 2;
   } catch (const capsim::app::RunFailure& e) {

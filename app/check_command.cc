@@ -1,7 +1,8 @@
 // `capsim check SCENE [--set k=v ...]`: validates a scene and prints a one-screen summary of what it
 // describes, ending with the EPM-capsule distance at the start and the magnetic wrench there
 // (forward kinematics of arm.q0 through the URDF and the scene's EPM mount, then the scene's
-// magnetic model). Bad input: one line on stderr, exit code 2, nothing on stdout (the summary is
+// magnetic model). It builds the scene's world, so it rejects what `capsim run` would, with the
+// same message. Bad input: one line on stderr, exit code 2, nothing on stdout (the summary is
 // composed in full before anything is printed).
 #include <cstdio>
 #include <iostream>
@@ -12,6 +13,7 @@
 #include "app/command_registry.h"
 #include "app/scene_options.h"
 #include "scene/scene_chain.h"
+#include "sim/scene_validation.h"
 
 namespace capsim::app {
 namespace {
@@ -154,13 +156,9 @@ CommandRegistration reg([](CLI::App& app) {
   AddSceneArgs(cmd, args.get());
   cmd->callback([args] {
     const sim::Scene scene = LoadSceneArgs(*args);
-    std::string summary;
-    try {
-      summary = Summarize(scene);
-    } catch (const sim::SceneError& e) {
-      throw UsageError(e.what());
-    }
-    std::cout << summary << std::flush;
+    // whatever `capsim run` would reject, rejected here with the same message
+    sim::ValidateRunnable(scene);
+    std::cout << Summarize(scene) << std::flush;
   });
 });
 

@@ -46,8 +46,15 @@ void WriteJson(const std::filesystem::path& file, const nlohmann::json& j) {
   std::ofstream out(tmp);
   out << j.dump(2) << "\n";
   out.close();
-  if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
+  if (!out) throw InputError(tmp.string() + ": cannot write");
   std::filesystem::rename(tmp, file);
+}
+
+// A figure for the bounds' lines: four significant digits.
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
 }
 
 }  // namespace
@@ -110,6 +117,17 @@ void RunClosedLoopTrials(const sim::Scene& scene, const sim::ArmModel& arm, cons
               "%.2f s wall (%.2fx real time)\n",
               pooled.max_magnetic_force, pooled.max_barrier_force, pooled.simulated_time,
               pooled.wall_time, get("real_time_factor"));
+  // each of the scene's bounds, held or not (the failed ones are also named on stderr)
+  for (const sim::ExpectBound& b : scene.expect) {
+    std::string range;
+    if (b.has_min) range += ">= " + Num(b.min);
+    if (b.has_max) range += (range.empty() ? "" : " and ") + ("<= " + Num(b.max));
+    const bool present = summary.contains(b.key) && summary[b.key].is_number();
+    const double v = present ? summary[b.key].get<double>() : std::nan("");
+    const bool held = present && (!b.has_min || v >= b.min) && (!b.has_max || v <= b.max);
+    std::printf("expect %-28s %10s  (%s): %s\n", b.key.c_str(), present ? Num(v).c_str() : "missing",
+                range.c_str(), held ? "held" : "FAILED");
+  }
   std::printf("results: %s\n", (dir / "summary.json").string().c_str());
   std::fflush(stdout);
   for (const std::string& f : failed) std::cerr << "capsim: bound failed: " << f << "\n";

@@ -18,12 +18,13 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/input_error.h"
+
 namespace capsim::app {
 
-// Bad input: a file, argument or field that is wrong. Exit code 2.
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+// Bad input: a file, argument or field that is wrong, or an output that cannot be written. Exit
+// code 2.
+using UsageError = capsim::InputError;
 // The command ran but did not succeed (a bound failed, a run diverged). Exit code 1.
 struct RunFailure : std::runtime_error {
   using std::runtime_error::runtime_error;

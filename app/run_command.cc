@@ -1,18 +1,21 @@
-// `capsim run SCENE --out DIR [--set k=v]... [--video DIR/run.mp4]`: the open-loop run
-// (physics-world issue) or, for a scene with a trajectory, the closed loop (app/closed_run.h).
-// Writes DIR/log.csv, DIR/summary.json (see sim/run_open_loop.h) and DIR/run_source.json, prints
-// the summary and the final state hash; --video renders every state while it runs (both loops). Bad input: exit code 2, nothing on stdout, no files; a run that fails a state check
-// keeps its log and exits with code 1.
+// `capsim run SCENE --out DIR [--set k=v]... [--video DIR/run.mp4]`: the open-loop run (the
+// scene's script) or, for a scene with a trajectory, the closed loop (app/closed_run.h). Writes
+// DIR/log.csv, DIR/summary.json (see sim/run_open_loop.h) and DIR/run_source.json, prints the
+// summary and the final state hash; --video renders every state while it runs (both loops).
+// Bad input (the scene, the arguments, an output that cannot be written): exit code 2, nothing on
+// stdout, no files. A run that fails a state check or a bound keeps its log and exits with code 1.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
 
 #include "app/closed_run.h"
+#include "app/output_dir.h"
 #include "app/video_recorder.h"
 #include "app/command_registry.h"
 #include "app/scene_options.h"
 #include "sim/run_open_loop.h"
+#include "sim/scene_validation.h"
 #include "scene/scene_chain.h"
 #include "scene/scene_error.h"
 
@@ -36,63 +39,56 @@ void Run(const RunArgs& args) {
     throw UsageError("--trials: expected 1 for a scene without a trajectory (open loop is deterministic)");
   }
   std::unique_ptr<sim::ArmModel> arm;
-  sim::RunSummary summary;
-  try {
-    if (!scene.arm.urdf.empty()) {
-      arm = std::make_unique<sim::ArmModel>();
-      arm->chain = sim::LoadSceneChain(scene);
-    }
-    std::unique_ptr<VideoRecorder> recorder;
-    if (!args.video.out_mp4.empty()) {
-      ApplyVideoRequest(args.video, &scene);
-      if (closed_loop && trials != 1) throw UsageError("--video: expected a single trial");
-      // checks ffmpeg, the output path, sizes and meshes before the run starts; the video may go
-      // into the run's own folder, so that is created first (and removed again on bad input)
-      std::error_code ec;
-      const bool created = !args.out.empty() && !std::filesystem::exists(args.out) &&
-                           std::filesystem::create_directories(args.out, ec);
-      try {
-        recorder = std::make_unique<VideoRecorder>(scene, args.video, scene.run.duration,
-                                                   InitialFrameState(scene));
-      } catch (...) {
-        if (created) std::filesystem::remove_all(args.out, ec);
-        throw;
-      }
-    }
-    if (closed_loop) {
-      if (!arm) throw UsageError(scene.file + ": trajectory: a closed loop needs an arm");
-      WriteRunSource(args.out, args.scene.path, args.scene.sets, args.seed);
-      TrialOptions trial_options;
-      trial_options.scene_path = args.scene.path;
-      trial_options.sets = args.scene.sets;
-      // rendered while it runs, as the open loop: every state, tether included
-      if (recorder) trial_options.on_step = [&recorder](const sim::World& w) { recorder->OnWorld(w); };
-      try {
-        RunClosedLoopTrials(scene, *arm, args.out, trials, trial_options);
-      } catch (const RunFailure&) {
-        if (recorder) recorder->Finish();  // the video of a stopped run is kept, as its log
-        throw;
-      }
-      if (recorder) {
-        const long frames = recorder->Finish();
-        std::printf("video: %ld frames -> %s\n", frames, args.video.out_mp4.c_str());
-      }
-      return;
-    }
-    sim::RunOptions options;
-    options.out_dir = args.out;
-    if (recorder) {
-      options.after_step = [&recorder](const sim::World& world) {
-        recorder->OnWorld(world);
-        return std::string();
-      };
-    }
-    WriteRunSource(args.out, args.scene.path, args.scene.sets, args.seed);
-    summary = sim::RunScene(scene, arm.get(), options);
-    if (recorder) recorder->Finish();
-  } catch (const sim::SceneError& e) {
-    throw UsageError(e.what());
+  if (!scene.arm.urdf.empty()) {
+    arm = std::make_unique<sim::ArmModel>();
+    arm->chain = sim::LoadSceneChain(scene);
   }
+  if (!args.video.out_mp4.empty()) {
+    ApplyVideoRequest(args.video, &scene);
+    if (closed_loop && trials != 1) throw UsageError("--video: expected a single trial");
+  }
+  // everything the run would reject, before anything is written
+  sim::ValidateRunnable(scene, arm.get());
+  OutputDir out(args.out);
+  std::unique_ptr<VideoRecorder> recorder;
+  // checks ffmpeg, the output path, sizes and meshes before the run starts (the video may go into
+  // the run's own folder, which exists by now)
+  if (!args.video.out_mp4.empty()) {
+    recorder = std::make_unique<VideoRecorder>(scene, args.video, scene.run.duration,
+                                               InitialFrameState(scene));
+  }
+  WriteRunSource(args.out, args.scene.path, args.scene.sets, args.seed);
+  if (closed_loop) {
+    TrialOptions trial_options;
+    trial_options.scene_path = args.scene.path;
+    trial_options.sets = args.scene.sets;
+    // rendered while it runs, as the open loop: every state, tether included
+    if (recorder) trial_options.on_step = [&recorder](const sim::World& w) { recorder->OnWorld(w); };
+    try {
+      RunClosedLoopTrials(scene, *arm, args.out, trials, trial_options);
+    } catch (const RunFailure&) {
+      out.Keep();                      // the log of a stopped run is kept,
+      if (recorder) recorder->Finish();  // and so is its video
+      throw;
+    }
+    out.Keep();
+    if (recorder) {
+      const long frames = recorder->Finish();
+      std::printf("video: %ld frames -> %s\n", frames, args.video.out_mp4.c_str());
+    }
+    return;
+  }
+  sim::RunOptions options;
+  options.out_dir = args.out;
+  if (recorder) {
+    options.after_step = [&recorder](const sim::World& world) {
+      recorder->OnWorld(world);
+      return std::string();
+    };
+  }
+  const sim::RunSummary summary = sim::RunScene(scene, arm.get(), options);
+  out.Keep();
+  if (recorder) recorder->Finish();
   std::printf("simulated %.3f s in %.3f s wall (%.1fx real time), %lld steps, status: %s\n",
               summary.simulated_time, summary.wall_time, summary.real_time_factor,
               static_cast<long long>(summary.steps), summary.status.c_str());

@@ -23,6 +23,7 @@
 #include "render/png_writer.h"
 #include "render/render_error.h"
 #include "app/command_registry.h"
+#include "app/output_dir.h"
 #include "scene/scene_error.h"
 #include "sweep/sweep_plan.h"
 #include "sweep/sweep_runner.h"
@@ -42,25 +43,21 @@ struct SweepArgs {
 std::string SelfExe() {
   std::error_code ec;
   const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) throw std::runtime_error("cannot find the capsim binary (/proc/self/exe)");
+  if (ec) throw InputError("cannot find the capsim binary (/proc/self/exe)");
   return p.string();
 }
 
 void Sweep(const SweepArgs& args) {
   if (args.scene.empty()) throw UsageError("sweep: expected SCENE (or `sweep merge`, `sweep plot`)");
   if (args.out.empty()) throw UsageError("sweep: --out DIR is required");
-  sim::SweepPlan plan;
-  sim::SweepCounts counts;
-  try {
-    plan = sim::MakeSweepPlan(args.scene, args.sets, args.trials, args.shard);
-    sim::SweepOptions options;
-    options.out_dir = args.out;
-    options.exe = SelfExe();
-    options.jobs = args.jobs > 0 ? args.jobs : std::max(1u, std::thread::hardware_concurrency());
-    counts = sim::RunSweep(plan, options);
-  } catch (const sim::SceneError& e) {
-    throw UsageError(e.what());
-  }
+  const sim::SweepPlan plan = sim::MakeSweepPlan(args.scene, args.sets, args.trials, args.shard);
+  sim::SweepOptions options;
+  options.out_dir = args.out;
+  options.exe = SelfExe();
+  options.jobs = args.jobs > 0 ? args.jobs : std::max(1u, std::thread::hardware_concurrency());
+  OutputDir out(args.out);
+  const sim::SweepCounts counts = sim::RunSweep(plan, options);
+  out.Keep();
   std::printf("sweep %s shard %d/%d: %d runs (%d already complete): %d ok, %d failed, "
               "%d expect-failed, %d error\n",
               plan.identity.c_str(), plan.shard_index, plan.shard_count, counts.total,
@@ -101,11 +98,7 @@ std::map<double, std::vector<double>> Group(const std::vector<std::vector<std::s
 
 void Plot(const PlotArgs& args) {
   std::vector<std::vector<std::string>> csv;
-  try {
-    csv = sim::ReadSweepCsv((fs::path(args.dir) / "sweep.csv").string());
-  } catch (const sim::SceneError& e) {
-    throw UsageError(e.what());
-  }
+  csv = sim::ReadSweepCsv((fs::path(args.dir) / "sweep.csv").string());
   if (csv.size() < 2) throw UsageError(args.dir + "/sweep.csv: no runs");
   const std::vector<std::string>& head = csv[0];
   auto find = [&](const std::string& name) -> long {
@@ -201,11 +194,7 @@ CommandRegistration registration([](CLI::App& app) {
   merge->add_option("DIR", *merge_dirs, "shard folders")->required();
   merge->add_option("--out", *merge_out, "output directory")->required();
   merge->callback([merge_dirs, merge_out] {
-    try {
-      sim::MergeSweeps(*merge_dirs, *merge_out);
-    } catch (const sim::SceneError& e) {
-      throw UsageError(e.what());
-    }
+    sim::MergeSweeps(*merge_dirs, *merge_out);
     std::printf("merged %zu shard folders into %s\n", merge_dirs->size(),
                 (fs::path(*merge_out) / "sweep.csv").string().c_str());
   });

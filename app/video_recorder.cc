@@ -117,7 +117,7 @@ void WriteRunSource(const std::string& dir, const std::string& scene_path,
   {
     std::ofstream out(path.string() + ".tmp");
     out << j.dump(2) << "\n";
-    if (!out) throw std::runtime_error(path.string() + ".tmp: cannot write");
+    if (!out) throw InputError(path.string() + ".tmp: cannot write");
   }
   std::filesystem::rename(path.string() + ".tmp", path);
 }

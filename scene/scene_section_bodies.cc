@@ -92,8 +92,8 @@ void ParseTetherSection(const scene_yaml::SourceInfo& src, const YAML::Node& nod
   r.Read("length", &t.length, Range::LeftOpen(0, 100));
   r.Read("diameter", &t.diameter, Range::LeftOpen(0, 0.5));
   r.Read("mass", &t.mass, Range::LeftOpen(0, 100));
-  r.Read("bending_stiffness", &t.bending_stiffness, Range::NonNegative());
-  r.Read("torsional_stiffness", &t.torsional_stiffness, Range::NonNegative());
+  r.Read("bending_stiffness", &t.bending_stiffness, Range::Positive());
+  r.Read("torsional_stiffness", &t.torsional_stiffness, Range::Positive());
   r.Read("damping", &t.damping, Range::NonNegative());
   r.Read("friction", &t.friction, Range::Closed(0, 10));
   r.Read("contact_stiffness", &t.contact_stiffness, Range::LeftOpen(0, 1e9));

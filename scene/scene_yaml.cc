@@ -8,6 +8,7 @@
 #include <cctype>
 #include <filesystem>
 #include <sstream>
+#include <stdexcept>
 
 namespace capsim::sim::scene_yaml {
 namespace {
@@ -229,8 +230,68 @@ MapReader::MapReader(const SourceInfo& src, const YAML::Node& node, std::string 
   }
 }
 
+namespace {
+
+thread_local KeyRecorder* active_recorder = nullptr;
+
+// "barriers[2].size" -> "barriers[].size"
+std::string WithoutIndices(const std::string& path) {
+  std::string out;
+  bool in_index = false;
+  for (char c : path) {
+    if (c == '[') {
+      in_index = true;
+      out += "[]";
+    } else if (c == ']') {
+      in_index = false;
+    } else if (!in_index) {
+      out += c;
+    }
+  }
+  return out;
+}
+
+void Note(const std::string& path, const std::string& type, const std::string& default_value,
+          const std::string& range) {
+  if (active_recorder) KeyRecorder::Record(WithoutIndices(path), {type, default_value, range});
+}
+
+std::string IntRange(long long lo, long long hi) {
+  const bool has_lo = lo > INT_MIN, has_hi = hi < INT_MAX;
+  if (has_lo && has_hi) return "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  if (has_lo) return ">= " + std::to_string(lo);
+  if (has_hi) return "<= " + std::to_string(hi);
+  return "";
+}
+
+std::string RangeText(const Range& r) {
+  const std::string d = r.Describe();
+  const std::string prefix = "a finite number";
+  return d.size() > prefix.size() ? d.substr(prefix.size() + 1) : "";
+}
+
+std::string VectorText(const Eigen::Vector3d& v) {
+  return "[" + FormatNumber(v.x()) + ", " + FormatNumber(v.y()) + ", " + FormatNumber(v.z()) + "]";
+}
+
+}  // namespace
+
+KeyRecorder::KeyRecorder() {
+  if (active_recorder) throw std::logic_error("KeyRecorder: one at a time");
+  active_recorder = this;
+}
+
+KeyRecorder::~KeyRecorder() { active_recorder = nullptr; }
+
+void KeyRecorder::Record(const std::string& path, const KeyRecord& record) {
+  if (!active_recorder) return;
+  KeyRecord& k = active_recorder->keys_[path];
+  if (k.type.empty() && !record.type.empty()) k = record;
+}
+
 YAML::Node MapReader::Get(const std::string& key) {
   if (std::find(known_.begin(), known_.end(), key) == known_.end()) known_.push_back(key);
+  Note(KeyPath(key), "", "", "");
   for (const Entry& e : entries_) {
     if (e.key == key) return e.value;
   }
@@ -255,6 +316,7 @@ void MapReader::Fail(const std::string& key, const std::string& what) const {
 }
 
 bool MapReader::Read(const std::string& key, double* out, const Range& range) {
+  Note(KeyPath(key), "number", FormatNumber(*out), RangeText(range));
   const YAML::Node v = Get(key);
   if (!v.IsDefined()) return false;
   *out = ReadDouble(*src_, v, KeyPath(key), range);
@@ -262,6 +324,7 @@ bool MapReader::Read(const std::string& key, double* out, const Range& range) {
 }
 
 bool MapReader::Read(const std::string& key, int* out, long long lo, long long hi) {
+  Note(KeyPath(key), "integer", std::to_string(*out), IntRange(lo, hi));
   const YAML::Node v = Get(key);
   if (!v.IsDefined()) return false;
   *out = static_cast<int>(ReadInt(*src_, v, KeyPath(key), std::max<long long>(lo, INT_MIN),
@@ -270,6 +333,7 @@ bool MapReader::Read(const std::string& key, int* out, long long lo, long long h
 }
 
 bool MapReader::Read(const std::string& key, std::uint64_t* out) {
+  Note(KeyPath(key), "integer", std::to_string(*out), ">= 0");
   const YAML::Node v = Get(key);
   if (!v.IsDefined()) return false;
   *out = ReadUInt64(*src_, v, KeyPath(key));
@@ -277,6 +341,7 @@ bool MapReader::Read(const std::string& key, std::uint64_t* out) {
 }
 
 bool MapReader::Read(const std::string& key, bool* out) {
+  Note(KeyPath(key), "bool", *out ? "true" : "false", "");
   const YAML::Node v = Get(key);
   if (!v.IsDefined()) return false;
   *out = ReadBool(*src_, v, KeyPath(key));
@@ -284,6 +349,7 @@ bool MapReader::Read(const std::string& key, bool* out) {
 }
 
 bool MapReader::Read(const std::string& key, std::string* out) {
+  Note(KeyPath(key), "string", *out, "");
   const YAML::Node v = Get(key);
   if (!v.IsDefined()) return false;
   *out = ReadString(*src_, v, KeyPath(key));
@@ -291,6 +357,7 @@ bool MapReader::Read(const std::string& key, std::string* out) {
 }
 
 bool MapReader::Read(const std::string& key, Eigen::Vector3d* out, const Range& each) {
+  Note(KeyPath(key), "[x, y, z]", VectorText(*out), RangeText(each).empty() ? "" : "each " + RangeText(each));
   const YAML::Node v = Get(key);
   if (!v.IsDefined()) return false;
   *out = ReadVector(*src_, v, KeyPath(key), 3, each);
@@ -298,6 +365,7 @@ bool MapReader::Read(const std::string& key, Eigen::Vector3d* out, const Range& 
 }
 
 bool MapReader::Read(const std::string& key, PoseSpec* out) {
+  Note(KeyPath(key), "pose", "{position: " + VectorText(out->position) + ", rpy: " + VectorText(out->rpy) + "}", "");
   if (!Has(key)) return false;
   MapReader pose = Map(key);
   pose.Read("position", &out->position, Range::Any());
@@ -307,6 +375,7 @@ bool MapReader::Read(const std::string& key, PoseSpec* out) {
 }
 
 bool MapReader::ReadFile(const std::string& key, std::string* out, const std::string& what) {
+  Note(KeyPath(key), "file", *out, "an existing file (relative to the scene's folder)");
   const YAML::Node v = Get(key);
   if (!v.IsDefined()) return false;
   *out = ReadExistingFile(*src_, v, KeyPath(key), what);
@@ -314,6 +383,7 @@ bool MapReader::ReadFile(const std::string& key, std::string* out, const std::st
 }
 
 MapReader MapReader::Map(const std::string& key) {
+  Note(KeyPath(key), "map", "", "");
   return MapReader(*src_, Get(key), KeyPath(key));
 }
 

@@ -9,6 +9,7 @@
 // any other key of the map, suggesting the nearest known one, so a typo is never silently ignored.
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -89,6 +90,33 @@ Eigen::VectorXd ReadVector(const SourceInfo& src, const YAML::Node& v, const std
 // A file path, resolved against the scene's folder; must name an existing regular file.
 std::string ReadExistingFile(const SourceInfo& src, const YAML::Node& v, const std::string& path,
                              const std::string& what);
+
+// What the readers saw of one scene key, for the reference of every key (scene/scene_keys.h,
+// docs/scenes.md): its path with list indices as [] ("barriers[].size"), its type, the value the
+// field held before it was read (the default) and the range it must lie in.
+struct KeyRecord {
+  std::string type;           // "number", "integer", "bool", "string", "[x, y, z]", "pose", "file", "map"
+  std::string default_value;  // empty: none recorded
+  std::string range;          // empty: any value of the type
+};
+
+// While a KeyRecorder exists on this thread, every MapReader records each key it asks for. One at
+// a time; not for use while loading scenes concurrently on other threads (the record is
+// thread-local).
+class KeyRecorder {
+ public:
+  KeyRecorder();
+  ~KeyRecorder();
+  KeyRecorder(const KeyRecorder&) = delete;
+  KeyRecorder& operator=(const KeyRecorder&) = delete;
+  const std::map<std::string, KeyRecord>& keys() const { return keys_; }
+  // Records `path` (indices already replaced); a later record with a type fills what an earlier
+  // one without left out.
+  static void Record(const std::string& path, const KeyRecord& record);
+
+ private:
+  std::map<std::string, KeyRecord> keys_;
+};
 
 // Reads one YAML map. An absent or null node reads as an empty map (all defaults).
 class MapReader {

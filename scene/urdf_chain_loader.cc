@@ -3,8 +3,8 @@
 //   X_A,Lk = prod over the path's joints of X_origin * Rot(axis, q) (revolute) or X_origin (fixed),
 // so fixed transforms are accumulated and folded into the next revolute joint's X_PJ; after the
 // last revolute joint they split at the flange joint into X_LnT and X_TE. This reproduces urdfdom's
-// (and every URDF consumer's) forward kinematics exactly, which tests/sim/chain_loader_test.cc
-// checks against robot.md's DH table.
+// (and every URDF consumer's) forward kinematics exactly, which tests/scene/chain_loader_test.cc
+// checks against docs/robot.md's DH table.
 //
 // Messages name the element's line, found with tinyxml (urdfdom's own XML parser, part of its API):
 // urdfdom itself only logs through console_bridge, which is captured here for its own rejections.
@@ -295,7 +295,7 @@ const char* TypeName(int type) {
 }  // namespace
 
 UrdfError::UrdfError(std::string file, int line, std::string detail)
-    : std::runtime_error(file + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " +
+    : capsim::InputError(file + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " +
                          detail),
       file_(std::move(file)),
       line_(line),

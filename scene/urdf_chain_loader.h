@@ -10,13 +10,14 @@
 #include <string>
 #include <vector>
 
+#include "common/input_error.h"
 #include "controller/kinematic_chain.h"
 
 namespace capsim::sim {
 
 // what() = "<file>[:<line>]: <detail>"; the parts are kept for callers that name the file
 // themselves.
-class UrdfError : public std::runtime_error {
+class UrdfError : public capsim::InputError {
  public:
   UrdfError(std::string file, int line, std::string detail);
   const std::string& file() const { return file_; }

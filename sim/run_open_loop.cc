@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "controller/inverse_kinematics.h"
+#include "common/input_error.h"
 #include "scene/scene_error.h"
 
 namespace capsim::sim {
@@ -127,7 +128,7 @@ RunSummary RunScene(const Scene& scene, const ArmModel* arm, const RunOptions& o
   if (!options.out_dir.empty()) {
     std::filesystem::create_directories(dir);
     log.open(dir / "log.csv.tmp");
-    if (!log) throw std::runtime_error((dir / "log.csv.tmp").string() + ": cannot write");
+    if (!log) throw InputError((dir / "log.csv.tmp").string() + ": cannot write");
     log << std::setprecision(10);
     WriteHeader(log, arm ? arm->chain.dof() : 0, options.extra_columns);
   }

@@ -12,6 +12,7 @@
 
 #include "scene/scene.h"
 #include "scene/scene_loader.h"
+#include "sim/scene_validation.h"
 
 namespace capsim::sim {
 namespace {
@@ -180,16 +181,18 @@ SweepPlan MakeSweepPlan(const std::string& scene_path, const std::vector<std::st
   std::ifstream in(scene_path, std::ios::binary);
   if (!in) throw SceneError(scene_path + ": cannot read the scene file");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  // Every value once through the loader (which also checks the scene itself).
+  // Every value once through the loader (which also checks the scene itself) and the world's
+  // construction, so that a value `capsim run` would reject stops the sweep before its first run.
   std::vector<std::string> base;
   for (const SweepAxis& a : plan.axes) base.push_back(a.key + "=" + a.values[0]);
   Scene first = LoadScene(scene_path, base);
+  ValidateRunnable(first);
   plan.base_seed = first.run.seed;
   for (size_t a = 0; a < plan.axes.size(); ++a) {
     for (size_t v = 1; v < plan.axes[a].values.size(); ++v) {
       std::vector<std::string> o = base;
       o[a] = plan.axes[a].key + "=" + plan.axes[a].values[v];
-      LoadScene(scene_path, o);
+      ValidateRunnable(LoadScene(scene_path, o));
     }
   }
   std::uint64_t h = 1469598103934665603ull;

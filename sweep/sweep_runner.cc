@@ -24,6 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/input_error.h"
 #include "sim/closed_loop.h"
 #include "scene/scene_loader.h"
 
@@ -44,7 +45,7 @@ void WriteAtomic(const fs::path& file, const std::string& text) {
     std::ofstream out(tmp, std::ios::binary);
     out << text;
     out.close();
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
+    if (!out) throw InputError(tmp.string() + ": cannot write");
   }
   fs::rename(tmp, file);
 }
@@ -158,7 +159,7 @@ int RunChild(const std::string& exe, const std::vector<std::string>& args, const
   argv.push_back(nullptr);
   const int out = ::open((dir / "capsim.out").c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   const int err = ::open((dir / "capsim.err").c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (out < 0 || err < 0) throw std::runtime_error(dir.string() + ": cannot create the run's files");
+  if (out < 0 || err < 0) throw InputError(dir.string() + ": cannot create the run's files");
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid == 0) {  // only async-signal-safe calls until exec

@@ -1,0 +1,102 @@
+// The exit codes as documented (docs/outputs.md), one class each: 0 ok; 1 the command ran but a
+// run or a bound failed (its outputs are kept); 2 bad input or an output that cannot be written,
+// with one line on stderr, nothing on stdout and nothing left on disk. A user's mistake never
+// exits 3 (a defect of CapSim).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "tests/app/cli_runner.h"
+
+namespace capsim::cli_test {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+int Lines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+// A rejected command: exit 2, one line on stderr that contains `what`, nothing on stdout, and
+// `out` (when given) not created.
+void ExpectRejected(const std::vector<std::string>& args, const std::string& what,
+                    const std::string& out = "") {
+  const RunResult r = RunCapsim(args);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(what));
+  EXPECT_EQ(r.out, "");
+  if (!out.empty()) {
+    EXPECT_FALSE(fs::exists(out)) << out << " was left behind";
+  }
+}
+
+TEST(ExitCodes, OkIsZero) {
+  const RunResult r = RunCapsim({"check", SourcePath("scenes/sine.yaml")});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+}
+
+TEST(ExitCodes, AMissedBoundIsOneAndKeepsTheRun) {
+  const std::string out = TempPath("missed_bound");
+  fs::remove_all(out);
+  const RunResult r = RunCapsim({"run", SourcePath("scenes/sine.yaml"), "--out", out, "--trials", "1",
+                                 "--set", "run.duration=8", "--set",
+                                 "expect={lateral_deviation_max_mm: {max: 1e-6}}"});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("bound failed: expect.lateral_deviation_max_mm"));
+  EXPECT_THAT(r.out, HasSubstr("FAILED"));
+  EXPECT_TRUE(fs::exists(out + "/log.csv"));
+  EXPECT_TRUE(fs::exists(out + "/summary.json"));
+  fs::remove_all(out);
+}
+
+TEST(ExitCodes, AnUnknownKeyIsTwo) {
+  const std::string out = TempPath("unknown_key");
+  ExpectRejected({"run", SourcePath("scenes/drag.yaml"), "--out", out, "--set", "tether.lenght=1"},
+                 "did you mean 'tether.length'", out);
+}
+
+TEST(ExitCodes, AnOutputThatCannotBeCreatedIsTwo) {
+  ExpectRejected({"run", SourcePath("scenes/drag.yaml"), "--out", "/proc/capsim/out"},
+                 "--out /proc/capsim/out: cannot create the folder");
+  ExpectRejected({"sweep", SourcePath("scenes/drag.yaml"), "--out", "/proc/capsim/sweep", "--set",
+                  "run.duration=0.1"},
+                 "--out /proc/capsim/sweep: cannot create the folder");
+}
+
+TEST(ExitCodes, AnOutputThatIsAFileIsTwo) {
+  const std::string file = WriteFile("not_a_folder", "x");
+  ExpectRejected({"run", SourcePath("scenes/drag.yaml"), "--out", file}, "expected a folder");
+  EXPECT_TRUE(fs::is_regular_file(file));
+  fs::remove(file);
+}
+
+// A value that only the world's construction rejects (the soft contacts have no rolling
+// resistance): `check`, `run` and `sweep` reject it alike, and the run leaves no folder behind.
+TEST(ExitCodes, WhatTheWorldRejectsCheckRejectsAndRunLeavesNothing) {
+  const std::string bad = "capsule.rolling_friction=1e-4";
+  const std::string what = "capsule.rolling_friction";
+  ExpectRejected({"check", SourcePath("scenes/sine.yaml"), "--set", bad}, what);
+  const std::string out = TempPath("world_rejects") + "/nested/run";
+  ExpectRejected({"run", SourcePath("scenes/sine.yaml"), "--out", out, "--set", bad}, what,
+                 TempPath("world_rejects"));
+  const std::string sweep = TempPath("world_rejects_sweep");
+  ExpectRejected({"sweep", SourcePath("scenes/drag.yaml"), "--out", sweep, "--set",
+                  "capsule.rolling_friction=0,1e-4"},
+                 what, sweep);
+}
+
+TEST(ExitCodes, AZeroBendingStiffnessIsRejectedAtItsLine) {
+  ExpectRejected({"check", SourcePath("scenes/sine.yaml"), "--set", "tether.bending_stiffness=0"},
+                 "tether.bending_stiffness: expected a finite number > 0, got 0");
+}
+
+}  // namespace
+}  // namespace capsim::cli_test

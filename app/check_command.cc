@@ -156,9 +156,10 @@ CommandRegistration reg([](CLI::App& app) {
   AddSceneArgs(cmd, args.get());
   cmd->callback([args] {
     const sim::Scene scene = LoadSceneArgs(*args);
+    const std::string summary = Summarize(scene);
     // whatever `capsim run` would reject, rejected here with the same message
     sim::ValidateRunnable(scene);
-    std::cout << Summarize(scene) << std::flush;
+    std::cout << summary << std::flush;
   });
 });
 

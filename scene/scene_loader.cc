@@ -5,6 +5,9 @@
 #include <fstream>
 #include <sstream>
 
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
+
 #include "scene/scene_sections.h"
 #include "scene/scene_yaml.h"
 
@@ -95,6 +98,43 @@ void CheckAcrossSections(const SourceInfo& src, const YAML::Node& root, const Sc
   }
 }
 
+// Counts the documents of a YAML stream without building them, recording where each starts.
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+// A scene is one YAML document. yaml-cpp's own LoadAll cannot be used to check that: on a token
+// that starts no node (a lone ',' is one) its parser reports an empty document without consuming
+// the token, so LoadAll's loop never ends and allocates a node each turn. The parser is asked for
+// two documents at most; a second that starts where the first did is that token.
+void CheckOneDocument(const std::string& yaml, const std::string& file) {
+  std::istringstream in(yaml);
+  YAML::Parser parser(in);
+  DocumentStarts docs;
+  while (docs.starts.size() < 2 && parser.HandleNextDocument(docs)) {
+  }
+  if (docs.starts.size() < 2) return;
+  const YAML::Mark& second = docs.starts[1];
+  const std::string at = file + ":" + std::to_string(second.line + 1) + ":" +
+                         std::to_string(second.column + 1) + ": ";
+  if (second.pos == docs.starts[0].pos) {
+    throw SceneError(at + "malformed YAML: a character that starts no value (expected a map of sections)");
+  }
+  throw SceneError(at + "expected one YAML document, got more ('---' starts another)");
+}
+
 std::string AbsoluteFolder(const std::string& file) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -109,12 +149,8 @@ Scene LoadSceneFromString(const std::string& yaml, const std::string& file,
   SourceInfo src(file, AbsoluteFolder(file));
   YAML::Node root;
   try {
-    const std::vector<YAML::Node> docs = YAML::LoadAll(yaml);
-    if (docs.size() > 1) {
-      throw SceneError(src.Where(docs[1], "") + "expected one YAML document, got " +
-                       std::to_string(docs.size()));
-    }
-    if (!docs.empty()) root.reset(docs[0]);
+    CheckOneDocument(yaml, file);
+    root = YAML::Load(yaml);
   } catch (const YAML::Exception& e) {
     throw SceneError(file + ":" + std::to_string(e.mark.line + 1) + ":" +
                      std::to_string(e.mark.column + 1) + ": malformed YAML: " + e.msg);

@@ -2,6 +2,9 @@
 // Frames: W is the world (z up); C is the capsule (origin at its centre of mass, Cz = heading =
 // the capsule magnet's magnetization); T is the arm's flange; a pose is {position: [x, y, z] (m),
 // rpy: [roll, pitch, yaw] (rad), R = Rz(yaw) Ry(pitch) Rx(roll)}, rpy optional.
+#include <map>
+#include <string>
+
 #include "scene/scene_keys.h"
 
 namespace capsim::sim {
@@ -286,6 +289,22 @@ const std::vector<SceneKeyDoc>& SceneKeyDocs() {
        "none"},
   };
   return docs;
+}
+
+const std::map<std::string, std::string>& SceneKeyTypes() {
+  static const std::map<std::string, std::string> types = {
+      {"arm.joint_limits", "list of [lower, upper]"},
+      {"barriers", "list of boxes"},
+      {"control.max_joint_speed", "list of numbers"},
+      {"control.posture.q_des", "list of numbers"},
+      {"localization.sensors.hall.triplets", "list of 2 {position, rpy}"},
+      {"script.waypoints", "list of {t, q} or {t, epm_position}"},
+      {"script.waypoints[].q", "list of numbers"},
+      {"trajectory.waypoints", "list of [x, y] or [x, y, z]"},
+      {"trajectory.waypoints_csv", "file"},
+      {"expect.<summary key>", "{min, max}"},
+  };
+  return types;
 }
 
 }  // namespace capsim::sim

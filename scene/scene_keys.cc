@@ -42,6 +42,8 @@ std::map<std::string, scene_yaml::KeyRecord> RecordSceneKeys(const std::string& 
   for (const auto& [path, record] : recorder.keys()) {
     const std::size_t dot = path.rfind('.');
     if (dot != std::string::npos && poses.count(path.substr(0, dot))) continue;  // a pose's parts
+    // a list's plain items ("trajectory.waypoints[]") are described by the list's key
+    if (path.size() > 2 && path.compare(path.size() - 2, 2, "[]") == 0) continue;
     auto& k = keys[Collapse(path)];
     if (k.type.empty()) k = record;
   }
@@ -80,7 +82,8 @@ std::string SceneKeysMarkdown(const std::string& scenes_dir) {
       o << "\n## " << section << "\n\n| key | type | unit | default | range | meaning |\n|---|---|---|---|---|---|\n";
     }
     const SceneKeyDoc& d = *docs.at(path);
-    const std::string type = record.type.empty() ? "map" : record.type;
+    std::string type = record.type;
+    if (type.empty()) type = SceneKeyTypes().count(path) ? SceneKeyTypes().at(path) : "map";
     std::string def = d.default_text ? d.default_text : record.default_value;
     if (def.empty()) def = "-";
     const std::string range = record.range.empty() ? "-" : record.range;

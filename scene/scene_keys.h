@@ -23,6 +23,10 @@ struct SceneKeyDoc {
 
 const std::vector<SceneKeyDoc>& SceneKeyDocs();
 
+// The type of the keys that the loader reads by hand, without a typed reader (lists it checks item
+// by item, a key it only tests for): path -> type. Any other key without a recorded type is a map.
+const std::map<std::string, std::string>& SceneKeyTypes();
+
 // Loads scenes_dir/{line,sine,drag}.yaml and sine.yaml with the branch overrides under a recorder;
 // returns every key that was read (paths with [] for list items, expect's summary keys as
 // "expect.<summary key>").

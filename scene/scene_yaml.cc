@@ -118,118 +118,6 @@ std::string Index(const std::string& path, std::size_t i) {
   return path + "[" + std::to_string(i) + "]";
 }
 
-double ReadDouble(const SourceInfo& src, const YAML::Node& v, const std::string& path,
-                  const Range& range) {
-  double value = 0;
-  if (!IsPlainScalar(v) || !YAML::convert<double>::decode(v, value)) {
-    src.Fail(v, path, "expected " + range.Describe() + ", got " + Describe(v));
-  }
-  if (!range.Contains(value)) {
-    src.Fail(v, path, "expected " + range.Describe() + ", got " + v.Scalar());
-  }
-  return value;
-}
-
-long long ReadInt(const SourceInfo& src, const YAML::Node& v, const std::string& path,
-                  long long lo, long long hi) {
-  std::string expected = "an integer";
-  if (lo > LLONG_MIN && hi < LLONG_MAX) {
-    expected += " in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-  } else if (lo > LLONG_MIN) {
-    expected += " >= " + std::to_string(lo);
-  } else if (hi < LLONG_MAX) {
-    expected += " <= " + std::to_string(hi);
-  }
-  long long value = 0;
-  if (!IsPlainScalar(v) || !YAML::convert<long long>::decode(v, value)) {
-    src.Fail(v, path, "expected " + expected + ", got " + Describe(v));
-  }
-  if (value < lo || value > hi) src.Fail(v, path, "expected " + expected + ", got " + v.Scalar());
-  return value;
-}
-
-std::uint64_t ReadUInt64(const SourceInfo& src, const YAML::Node& v, const std::string& path) {
-  // decimal digits only: yaml-cpp would wrap "-1" around for unsigned types
-  const std::string expected = "an integer in [0, 18446744073709551615]";
-  if (!IsPlainScalar(v)) src.Fail(v, path, "expected " + expected + ", got " + Describe(v));
-  const std::string& s = v.Scalar();
-  const bool digits = !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) {
-    return std::isdigit(c) != 0;
-  });
-  std::uint64_t value = 0;
-  bool overflow = false;
-  for (char c : s) {
-    const std::uint64_t d = static_cast<std::uint64_t>(c - '0');
-    if (value > (UINT64_MAX - d) / 10) overflow = true;
-    value = value * 10 + d;
-  }
-  if (!digits || overflow) src.Fail(v, path, "expected " + expected + ", got " + Describe(v));
-  return value;
-}
-
-bool ReadBool(const SourceInfo& src, const YAML::Node& v, const std::string& path) {
-  bool value = false;
-  if (!IsPlainScalar(v) || !YAML::convert<bool>::decode(v, value)) {
-    src.Fail(v, path, "expected true or false, got " + Describe(v));
-  }
-  return value;
-}
-
-std::string ReadString(const SourceInfo& src, const YAML::Node& v, const std::string& path) {
-  if (!v.IsScalar()) src.Fail(v, path, "expected a string, got " + Describe(v));
-  return v.Scalar();
-}
-
-Eigen::VectorXd ReadVector(const SourceInfo& src, const YAML::Node& v, const std::string& path,
-                           int size, const Range& each) {
-  const std::string expected =
-      size >= 0 ? "a list of " + std::to_string(size) + " numbers" : "a non-empty list of numbers";
-  if (!v.IsSequence()) src.Fail(v, path, "expected " + expected + ", got " + Describe(v));
-  if ((size >= 0 && static_cast<int>(v.size()) != size) || (size < 0 && v.size() == 0)) {
-    src.Fail(v, path, "expected " + expected + ", got " + std::to_string(v.size()));
-  }
-  Eigen::VectorXd out(static_cast<Eigen::Index>(v.size()));
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    out[static_cast<Eigen::Index>(i)] = ReadDouble(src, v[i], Index(path, i), each);
-  }
-  return out;
-}
-
-std::string ReadExistingFile(const SourceInfo& src, const YAML::Node& v, const std::string& path,
-                             const std::string& what) {
-  const std::string text = ReadString(src, v, path);
-  if (text.empty()) src.Fail(v, path, "expected the path of " + what + ", got an empty string");
-  namespace fs = std::filesystem;
-  fs::path p(text);
-  if (p.is_relative()) p = fs::path(src.dir()) / p;
-  p = p.lexically_normal();
-  std::error_code ec;
-  if (!fs::is_regular_file(p, ec)) {
-    src.Fail(v, path, what + " not found: " + p.string() + " (relative paths start at the scene's folder)");
-  }
-  return p.string();
-}
-
-MapReader::MapReader(const SourceInfo& src, const YAML::Node& node, std::string path)
-    : src_(&src), node_(node), path_(std::move(path)) {
-  if (!node.IsDefined() || node.IsNull()) return;
-  if (!node.IsMap()) src.Fail(node, path_, "expected a map of keys, got " + Describe(node));
-  for (auto it = node.begin(); it != node.end(); ++it) {
-    if (!it->first.IsScalar()) {
-      src.Fail(it->first, path_, "expected plain keys, got " + Describe(it->first) + " as a key");
-    }
-    const std::string key = it->first.Scalar();
-    for (const Entry& e : entries_) {
-      if (e.key == key) {
-        src.Fail(it->first, Child(path_, key),
-                 "duplicate key (first given at line " + std::to_string(e.key_node.Mark().line + 1) +
-                     ")");
-      }
-    }
-    entries_.push_back({key, it->first, it->second});
-  }
-}
-
 namespace {
 
 thread_local KeyRecorder* active_recorder = nullptr;
@@ -275,6 +163,132 @@ std::string VectorText(const Eigen::Vector3d& v) {
 }
 
 }  // namespace
+
+// ReadDouble without recording the key (a list's elements belong to the list's key).
+double DoubleAt(const SourceInfo& src, const YAML::Node& v, const std::string& path,
+                const Range& range) {
+  double value = 0;
+  if (!IsPlainScalar(v) || !YAML::convert<double>::decode(v, value)) {
+    src.Fail(v, path, "expected " + range.Describe() + ", got " + Describe(v));
+  }
+  if (!range.Contains(value)) {
+    src.Fail(v, path, "expected " + range.Describe() + ", got " + v.Scalar());
+  }
+  return value;
+}
+
+double ReadDouble(const SourceInfo& src, const YAML::Node& v, const std::string& path,
+                  const Range& range) {
+  Note(path, "number", "", RangeText(range));
+  return DoubleAt(src, v, path, range);
+}
+
+long long ReadInt(const SourceInfo& src, const YAML::Node& v, const std::string& path,
+                  long long lo, long long hi) {
+  Note(path, "integer", "", IntRange(lo, hi));
+  std::string expected = "an integer";
+  if (lo > LLONG_MIN && hi < LLONG_MAX) {
+    expected += " in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  } else if (lo > LLONG_MIN) {
+    expected += " >= " + std::to_string(lo);
+  } else if (hi < LLONG_MAX) {
+    expected += " <= " + std::to_string(hi);
+  }
+  long long value = 0;
+  if (!IsPlainScalar(v) || !YAML::convert<long long>::decode(v, value)) {
+    src.Fail(v, path, "expected " + expected + ", got " + Describe(v));
+  }
+  if (value < lo || value > hi) src.Fail(v, path, "expected " + expected + ", got " + v.Scalar());
+  return value;
+}
+
+std::uint64_t ReadUInt64(const SourceInfo& src, const YAML::Node& v, const std::string& path) {
+  // decimal digits only: yaml-cpp would wrap "-1" around for unsigned types
+  const std::string expected = "an integer in [0, 18446744073709551615]";
+  if (!IsPlainScalar(v)) src.Fail(v, path, "expected " + expected + ", got " + Describe(v));
+  const std::string& s = v.Scalar();
+  const bool digits = !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) {
+    return std::isdigit(c) != 0;
+  });
+  std::uint64_t value = 0;
+  bool overflow = false;
+  for (char c : s) {
+    const std::uint64_t d = static_cast<std::uint64_t>(c - '0');
+    if (value > (UINT64_MAX - d) / 10) overflow = true;
+    value = value * 10 + d;
+  }
+  if (!digits || overflow) src.Fail(v, path, "expected " + expected + ", got " + Describe(v));
+  return value;
+}
+
+bool ReadBool(const SourceInfo& src, const YAML::Node& v, const std::string& path) {
+  Note(path, "bool", "", "");
+  bool value = false;
+  if (!IsPlainScalar(v) || !YAML::convert<bool>::decode(v, value)) {
+    src.Fail(v, path, "expected true or false, got " + Describe(v));
+  }
+  return value;
+}
+
+std::string ReadString(const SourceInfo& src, const YAML::Node& v, const std::string& path) {
+  Note(path, "string", "", "");
+  if (!v.IsScalar()) src.Fail(v, path, "expected a string, got " + Describe(v));
+  return v.Scalar();
+}
+
+Eigen::VectorXd ReadVector(const SourceInfo& src, const YAML::Node& v, const std::string& path,
+                           int size, const Range& each) {
+  const std::string expected =
+      size >= 0 ? "a list of " + std::to_string(size) + " numbers" : "a non-empty list of numbers";
+  Note(path, size >= 0 ? "list of " + std::to_string(size) + " numbers" : "list of numbers", "",
+       RangeText(each).empty() ? "" : "each " + RangeText(each));
+  if (!v.IsSequence()) src.Fail(v, path, "expected " + expected + ", got " + Describe(v));
+  if ((size >= 0 && static_cast<int>(v.size()) != size) || (size < 0 && v.size() == 0)) {
+    src.Fail(v, path, "expected " + expected + ", got " + std::to_string(v.size()));
+  }
+  Eigen::VectorXd out(static_cast<Eigen::Index>(v.size()));
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    out[static_cast<Eigen::Index>(i)] = DoubleAt(src, v[i], Index(path, i), each);
+  }
+  return out;
+}
+
+std::string ReadExistingFile(const SourceInfo& src, const YAML::Node& v, const std::string& path,
+                             const std::string& what) {
+  Note(path, "file", "", "an existing file (relative to the scene's folder)");
+  const std::string text = ReadString(src, v, path);
+  if (text.empty()) src.Fail(v, path, "expected the path of " + what + ", got an empty string");
+  namespace fs = std::filesystem;
+  fs::path p(text);
+  if (p.is_relative()) p = fs::path(src.dir()) / p;
+  p = p.lexically_normal();
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec)) {
+    src.Fail(v, path, what + " not found: " + p.string() + " (relative paths start at the scene's folder)");
+  }
+  return p.string();
+}
+
+MapReader::MapReader(const SourceInfo& src, const YAML::Node& node, std::string path)
+    : src_(&src), node_(node), path_(std::move(path)) {
+  if (!node.IsDefined() || node.IsNull()) return;
+  if (!node.IsMap()) src.Fail(node, path_, "expected a map of keys, got " + Describe(node));
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    if (!it->first.IsScalar()) {
+      src.Fail(it->first, path_, "expected plain keys, got " + Describe(it->first) + " as a key");
+    }
+    const std::string key = it->first.Scalar();
+    for (const Entry& e : entries_) {
+      if (e.key == key) {
+        src.Fail(it->first, Child(path_, key),
+                 "duplicate key (first given at line " + std::to_string(e.key_node.Mark().line + 1) +
+                     ")");
+      }
+    }
+    entries_.push_back({key, it->first, it->second});
+  }
+}
+
 
 KeyRecorder::KeyRecorder() {
   if (active_recorder) throw std::logic_error("KeyRecorder: one at a time");

@@ -394,7 +394,7 @@ TEST(SceneOverride, ValidatesOverriddenValuesLikeFileValues) {
               ContainsRegex("bad\\.yaml: --set tether\\.links=0: tether\\.links: expected an integer in "
                             "\\[1, 10000\\], got 0"));
   EXPECT_THAT(LoadError(MinimalArm(), {"capsule.initial.position=[1, 2]"}),
-              ContainsRegex("capsule\\.initial\\.position: expected a list of 3 numbers, got more"));
+              ContainsRegex("capsule\\.initial\\.position: expected a list of 3 numbers, got 2"));
   EXPECT_THAT(LoadError(MinimalArm(), {"physics.dt=-1e-3"}),
               ContainsRegex("--set physics\\.dt=-1e-3: physics\\.dt: expected a finite number in \\(0, 0\\.01\\]"));
 }

@@ -54,7 +54,8 @@ void ParseTriplet(const scene_yaml::SourceInfo& src, const YAML::Node& node,
 
 // dt: the physics step, which the sensors' sample periods must be whole numbers of (they are
 // sampled after physics steps: another period would jitter by a step, a rate other than written)
-void ParseSensors(MapReader* parent, SensorsSpec* s, double dt) {
+// used: the scene runs on the sensors, so a default rate that does not fit dt is an error too.
+void ParseSensors(MapReader* parent, SensorsSpec* s, double dt, bool used) {
   MapReader r = parent->Map("sensors");
   if (r.Read("method", &s->method) && s->method != "dipole-inversion" && s->method != "field-map")
     r.Fail("method", "expected dipole-inversion or field-map, got '" + s->method + "'");
@@ -81,8 +82,10 @@ void ParseSensors(MapReader* parent, SensorsSpec* s, double dt) {
     h.Read("noise", &s->hall.noise, Range::Closed(0, 1));
     h.Read("bias", &s->hall.bias, Range::Closed(0, 1));
     h.Read("resolution", &s->hall.resolution, Range::Closed(0, 1));
-    if (h.Read("rate", &s->hall.rate, Range::LeftOpen(0, 1e5)) && !scene_yaml::RateFitsStep(s->hall.rate, dt))
-      h.Fail("rate", scene_yaml::RateStepMismatch(s->hall.rate, dt));
+    const bool hall_rate_given = h.Read("rate", &s->hall.rate, Range::LeftOpen(0, 1e5));
+    if ((hall_rate_given || used) && !scene_yaml::RateFitsStep(s->hall.rate, dt))
+      h.Fail("rate", scene_yaml::RateStepMismatch(s->hall.rate, dt) +
+                         (hall_rate_given ? "" : " (the default; set localization.sensors.hall.rate)"));
     h.Finish();
     if ((s->hall.triplet[0].position - s->hall.triplet[1].position).norm() < 1e-4)
       h.Fail("triplets", "expected the two triplets at least 0.1 mm apart");
@@ -92,8 +95,10 @@ void ParseSensors(MapReader* parent, SensorsSpec* s, double dt) {
     ImuSpec& imu = s->imu;
     m.Read("position", &imu.position, Range::Closed(-0.02, 0.02));
     m.Read("rpy", &imu.rpy, Range::Closed(-7, 7));
-    if (m.Read("rate", &imu.rate, Range::LeftOpen(0, 1e5)) && !scene_yaml::RateFitsStep(imu.rate, dt))
-      m.Fail("rate", scene_yaml::RateStepMismatch(imu.rate, dt));
+    const bool imu_rate_given = m.Read("rate", &imu.rate, Range::LeftOpen(0, 1e5));
+    if ((imu_rate_given || used) && !scene_yaml::RateFitsStep(imu.rate, dt))
+      m.Fail("rate", scene_yaml::RateStepMismatch(imu.rate, dt) +
+                         (imu_rate_given ? "" : " (the default; set localization.sensors.imu.rate)"));
     m.Read("accel_noise", &imu.accel_noise, Range::Closed(0, 100));
     m.Read("accel_bias", &imu.accel_bias, Range::Closed(0, 100));
     m.Read("gyro_noise", &imu.gyro_noise, Range::Closed(0, 10));
@@ -132,7 +137,7 @@ void ParseLocalizationSection(const scene_yaml::SourceInfo& src, const YAML::Nod
   if (r.Read("mode", &loc.mode) && loc.mode != "truth-noise" && loc.mode != "sensors")
     r.Fail("mode", "expected truth-noise or sensors, got '" + loc.mode + "'");
   r.Read("noise", &loc.noise, Range::Closed(0, 1));
-  ParseSensors(&r, &loc.sensors, scene->physics.dt);
+  ParseSensors(&r, &loc.sensors, scene->physics.dt, loc.mode == "sensors");
   r.Finish();
 }
 

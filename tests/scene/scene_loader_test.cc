@@ -703,6 +703,16 @@ TEST(SceneBadInput, MoreThanOneDocumentIsRejected) {
               ContainsRegex("bad\\.yaml:[45]:[0-9]+: expected one YAML document, got more"));
 }
 
+// On the sensors, the Hall and IMU default rates (100 Hz) must fit the step as a written rate must:
+// sampled after physics steps, 100 Hz at dt = 4 ms would silently become 83 Hz.
+TEST(SceneBadInput, DefaultSensorRatesMustFitTheStepWhenTheSceneRunsOnTheSensors) {
+  const std::string base = MinimalArm() + "physics: {dt: 0.004}\nrun: {log_rate: 50}\n";
+  EXPECT_THAT(LoadError(base + "localization: {mode: sensors}\n"),
+              ContainsRegex("localization\\.sensors\\.hall\\.rate: expected a rate whose period is a "
+                            "whole number of physics steps.*\\(the default; set "));
+  EXPECT_EQ(LoadError(base), "");  // truth-noise: the sensors are not sampled
+}
+
 // yaml-cpp's LoadAll never returns on these (it allocates without end): each must be one clear
 // error at once. Before the fix this test hung until ctest's timeout.
 TEST(SceneBadInput, TokensThatStartNoValueAreRejectedNotLoopedOn) {

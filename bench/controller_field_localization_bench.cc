@@ -1,4 +1,4 @@
-// Time per localization solve (issue 6 aim: the fast inversion under 10 us; the paper's budget was
+// Time per localization solve (aim: the fast inversion under 10 us; the paper's budget was
 // 10 ms at 100 Hz). The paper's EPM; 256 fixed sensor positions over the workspace under it (60-200
 // mm deep, up to 120 mm to the side), random sensor orientations, noise-free samples.
 #include <benchmark/benchmark.h>

@@ -1,4 +1,4 @@
-// Field-map lookup against the exact model it replaces (issue 2 aim: lookup <= 50 ns).
+// Field-map lookup against the exact model it replaces (aim: lookup <= 50 ns).
 // The paper's EPM, 1 mm map over [0, 0.25] x [0, 0.25] m; 4096 fixed pseudo-random query points in
 // the workspace outside the magnet (both hemispheres, all azimuths), cycled so that the cache sees
 // a realistic spread of cells rather than one hot cell.

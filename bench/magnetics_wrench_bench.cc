@@ -1,4 +1,4 @@
-// Wrench models and their Jacobians. Aims (issue 2): dipole wrench <= 30 ns, exact-point wrench
+// Wrench models and their Jacobians. Aims: dipole wrench <= 30 ns, exact-point wrench
 // with J_F <= 1 us, exact at the default grid <= 20 us. Each iteration cycles through 64 fixed
 // poses at 60-300 mm so that no branch or cache state is specific to one point.
 #include <benchmark/benchmark.h>

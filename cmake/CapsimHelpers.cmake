@@ -1,5 +1,5 @@
 # capsim_add_library(NAME DIR DEPS...): one library from every .cc in DIR (not recursive).
-# Header-only until the folder has sources, so later issues can add files without touching CMake.
+# Header-only until the folder has sources, so sources added later need no change to CMake.
 function(capsim_add_library name dir)
   file(GLOB srcs CONFIGURE_DEPENDS ${dir}/*.cc)
   if(srcs)

@@ -1,5 +1,5 @@
 #pragma once
-// Actuator Jacobians of the magnetic controller (paper eqs. 15-22; reference/controller.md).
+// Actuator Jacobians of the magnetic controller (paper eqs. 15-22; docs/controller.md).
 //   J_A  (6 x n): [p_a_dot; ma_hat_dot] = J_A q_dot, J_A = blkdiag(I, S(ma_hat)^T) J_R      (eq. 16)
 //   J_FA (6 x n): EPM-induced wrench rate, J_FA = J_F [[-I, 0], [0, I], [0, 0]] J_A          (eq. 21)
 //   w_dot = J_FA q_dot + J_F [p_c_dot; 0; mc_hat_dot]                                       (eq. 22)

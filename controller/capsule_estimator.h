@@ -1,5 +1,5 @@
 #pragma once
-// The capsule pose estimator of the sensors mode (paper Section II-A; reference/controller.md):
+// The capsule pose estimator of the sensors mode (paper Section II-A; docs/controller.md):
 // one raw SensorFrame (two Hall triplets, a 6-axis IMU) plus the EPM pose from forward kinematics
 // in, a PoseMeasurement (capsule magnet centre and heading, W) and a status out. Per sample:
 //   1. validate (finite, time increasing, saturation flags and range); Hall readings minus the

@@ -1,5 +1,5 @@
 // One control period of the force/torque Jacobian controller (paper Section III; the signs and the
-// dimensionally consistent weighted inverse of reference/controller.md).
+// dimensionally consistent weighted inverse of docs/controller.md).
 //
 // The pose estimate is filtered; the wrench model gives w and J_F at p = p_c - p_a(q_meas); the
 // chain gives J_R and J_A = blkdiag(I, S(ma)^T) J_R; J_FA = J_F [[-I,0],[0,I],[0,0]] J_A.

@@ -1,6 +1,6 @@
 #pragma once
 // The closed-loop magnetic controller of paper Section III, with the signs of
-// reference/controller.md, stepped at the control rate (100 Hz by default):
+// docs/controller.md, stepped at the control rate (100 Hz by default):
 //   e_p = p_des - p_c (world-z part zeroed),  e_o = h_c x h_des
 //   w_dot_des = [k_p e_p; k_o e_o]                                            (eq. 19)
 //   w_dot_des_z += k_n (f_n_target - f_z)                 (normal-force hold, see below)
@@ -16,13 +16,14 @@
 //
 // Normal-force hold (an addition to the paper): eq. (19) zeroes the barrier-normal (world z) part
 // of e_p, so the commanded rate of f_z is zero, but nothing corrects f_z once the linearized,
-// damped steps let it drift: in the sine experiment the EPM sank 3 cm in 10 s, the attraction grew
-// from 3 N to 20 N and friction with it. With k_n > 0 the f_z row regulates the predicted normal
-// force to f_n_target (N; NaN: the value at the first step) at the rate k_n (1/s).
+// damped steps let it drift: in the sine experiment without the hold the EPM sinks 3 cm in 10 s,
+// the attraction grows from 3 N to 20 N and friction with it. With k_n > 0 the f_z row regulates
+// the predicted normal force to f_n_target (N; NaN: the value at the first step) at the rate k_n
+// (1/s).
 // Torque hold (an addition): the torque rows only command rates from the heading error, so the
 // horizontal (pitch) torque drifts unseen while the capsule lies flat against the barrier, whose
 // contact resists it, until it exceeds the contact's restoring moment and the capsule tips up
-// (seen in the sine with k_p = 60: the capsule stood on end in the 30 mm gap). With k_t > 0 the
+// (in the sine with k_p = 60 the capsule stands on end in the 30 mm gap). With k_t > 0 the
 // horizontal part of the predicted torque is regulated to zero at the rate k_t (1/s): the capsule
 // is kept in the EPM's mid-plane, where the field is horizontal, and yaw alone turns it.
 // EPM height floor: when the step would take the EPM centre below min_epm_height, the smallest

@@ -28,7 +28,7 @@ Eigen::Isometry3d FixedPart(double d, double a, double alpha, double theta) {
 }  // namespace
 
 std::vector<DhRow> Rv6sdlDhTable() {
-  // d (m), theta offset, a (m), alpha, min, max (deg), max speed (deg/s): robot.md
+  // d (m), theta offset, a (m), alpha, min, max (deg), max speed (deg/s): docs/robot.md
   const double rows[6][7] = {
       {0.350, 0, 0.085, -90, -170, 170, 250}, {0, -90, 0.380, 0, -92, 135, 267},
       {0, -90, 0.100, -90, -129, 166, 267},   {0.425, 0, 0, 90, -160, 160, 352},

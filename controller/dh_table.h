@@ -1,7 +1,7 @@
 #pragma once
 // Standard Denavit-Hartenberg tables as data, and the KinematicChain with the same kinematics.
-// The RV-6SDL's table is reference/robot.md's (from the Robotics Library's mitsubishi-rv6sl model).
-// Used as the independent reference of the URDF (tests/sim/chain_loader_test.cc) and to build the
+// The RV-6SDL's table is docs/robot.md's (from the Robotics Library's mitsubishi-rv6sl model).
+// Used as the independent reference of the URDF (tests/scene/chain_loader_test.cc) and to build the
 // arm without a URDF (tests/controller/).
 //
 // Convention (standard DH): X_{F(i-1) Fi} = Rz(theta_offset_i + q_i) Tz(d_i) Tx(a_i) Rx(alpha_i),
@@ -23,7 +23,7 @@ struct DhRow {
   double max_velocity;  // speed limit, rad/s (> 0)
 };
 
-// Mitsubishi RV-6SDL, robot.md (degrees there, radians here).
+// Mitsubishi RV-6SDL, docs/robot.md (degrees there, radians here).
 std::vector<DhRow> Rv6sdlDhTable();
 
 // X_{F(i-1) Fi} at joint angle q (rad).

@@ -2,7 +2,7 @@
 // Allocation-free EPM pose and geometric Jacobian for the real-time loop. controller/kinematic_chain.h
 // returns its Jacobian as a new Eigen::MatrixXd (one heap allocation per call); this computes the
 // same quantities (same formulas: Siciliano et al. eq. 3.30) into caller storage. Cross-checked
-// against CalcEpmPose/CalcEpmJacobian in tests/controller/epm_kinematics_rt_test.cc.
+// against CalcEpmPose/CalcEpmJacobian in tests/controller/actuator_jacobian_test.cc.
 #include <Eigen/Geometry>
 
 #include "controller/kinematic_chain.h"

@@ -1,5 +1,5 @@
 #pragma once
-// Magnetic localization (paper eqs. 1-2, reference/controller.md): the position of a field sensor
+// Magnetic localization (paper eqs. 1-2, docs/controller.md): the position of a field sensor
 // relative to the EPM from the EPM field it measures. Two solvers behind one result type:
 //   LocalizeOnFieldMap: the paper's method. Search a field map (magnetics/field_map.h) over its
 //     one (rho, z) quadrant for the node whose (B_rho, B_z) best matches (|b_rho|, b_z), then

@@ -1,5 +1,5 @@
 #pragma once
-// Null-space posture task, paper eqs. (26)-(28) with the sign of reference/controller.md:
+// Null-space posture task, paper eqs. (26)-(28) with the sign of docs/controller.md:
 //   g(q) = 1/2 (q_des - q)^T W_J (q_des - q),   q_dot += (I - J^+ J) k_null W_J (q_des - q),
 // which lowers g without changing the task rate J q_dot (J^+ from WeightedDls::ProjectToNullSpace).
 // For J_FA (6 x 6, rank 5) the null space is the EPM's spin about its own axis: the posture task

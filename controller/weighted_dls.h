@@ -1,5 +1,5 @@
 #pragma once
-// Weighted damped least-squares inverse of a 6 x n task Jacobian (reference/controller.md, eq. 25).
+// Weighted damped least-squares inverse of a 6 x n task Jacobian (docs/controller.md, eq. 25).
 // Minimizes (x_dot - J q_dot)^T W_x (x_dot - J q_dot) + lambda^2 q_dot^T W_q q_dot, whose solution
 //   q_dot = (J^T W_x J + lambda^2 W_q)^-1 J^T W_x x_dot
 //         = W_q^-1 J^T (J W_q^-1 J^T + lambda^2 W_x^-1)^-1 x_dot.

@@ -20,7 +20,8 @@
 // sequence checks (every later packet looking old).
 // The arm side is modelled on joint-target streaming as Mitsubishi's real-time external control
 // (MXT) does it: the controller sends, the arm answers every command with its joint state, and
-// one command per state is expected. Payload layouts: README "Hardware protocol" and protocol.cc.
+// one command per state is expected. Payload layouts: docs/hardware.md ("Protocol v2") and
+// protocol.cc.
 //
 // Version 2 (from 1): joint-targets grew from 240 to 296 payload bytes, appending the estimator's
 // status and pose (sensors mode), so that the arm side sees (and capsim serve logs) the estimate

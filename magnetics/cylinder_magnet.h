@@ -14,7 +14,7 @@ struct CylinderMagnet {
   double remanence;  // Br, T; magnetization M = Br / mu0 along +Ez
 };
 
-// The paper's magnets (reference/magnetics.md).
+// The paper's magnets (docs/magnetics.md).
 inline constexpr CylinderMagnet kPaperEpm{0.0508, 0.1016, 1.48};           // N52, 4 in x 4 in
 inline constexpr CylinderMagnet kPaperCapsule{0.00555625, 0.0111125, 1.48};  // K&J D77-N52
 

@@ -9,7 +9,7 @@
 // differentiating term by term gives the printed blocks (30)-(32), (34), (35). For the torque,
 // d(D a)/dp = (3 / r) (p^ a^T G + (a.p^) G) and d(r^-3)/dp = -3 r^-4 p^T, hence
 //   T_p = 3k / r^4 [ S(c) (p^ a^T G + (p^.a) G) + S(D a) c p^T ]
-// which is eq. (33) with the missing 1/r^3 on its second term restored (reference/magnetics.md).
+// which is eq. (33) with the missing 1/r^3 on its second term restored (docs/magnetics.md).
 #include "magnetics/dipole_wrench.h"
 
 #include <Eigen/Geometry>

@@ -1,6 +1,6 @@
 #pragma once
 // Dipole-dipole force and torque on the capsule magnet, eqs. (13)-(14) of Taddese et al. (RSS
-// 2016), and their Jacobian J_F, eqs. (29)-(35) with the T_p correction of reference/magnetics.md.
+// 2016), and their Jacobian J_F, eqs. (29)-(35) with the T_p correction of docs/magnetics.md.
 // World frame throughout; p = p_c - p_a (m); ma_hat, mc_hat are magnetization directions, treated
 // as unconstrained 3-vectors (the wrench is bilinear in them), so pass unit vectors for the
 // physical wrench. |m| = Br V / mu0 of each magnet. Never throws, never allocates. p must be

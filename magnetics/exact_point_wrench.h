@@ -1,6 +1,6 @@
 #pragma once
 // The capsule as a point dipole m_c = |m_c| mc_hat in the exact field of the finite EPM:
-//   f = grad(m_c . B) = gradB^T m_c,   tau = m_c x B                       (reference/magnetics.md)
+//   f = grad(m_c . B) = gradB^T m_c,   tau = m_c x B                       (docs/magnetics.md)
 // with B = B_W(p, ma_hat) of magnetics/wrench_epm_field.h (the exact cylinder field about the axis
 // ma_hat). World frame; p = p_c - p_a (m). Never throws, never allocates. p must lie outside the
 // EPM.

@@ -28,7 +28,7 @@ struct Wrench {
 };
 
 // J_F (6 x 9) = d[f; tau] / d[p, ma_hat, mc_hat], each m^ treated as an unconstrained 3-vector
-// (eqs. 29-35 with the T_p correction of reference/magnetics.md). Rows: force then torque.
+// (eqs. 29-35 with the T_p correction of docs/magnetics.md). Rows: force then torque.
 using WrenchJacobian = Eigen::Matrix<double, 6, 9>;
 
 Wrench CalcWrench(WrenchModel model, const MagnetPair& magnets, const Eigen::Vector3d& p,

@@ -97,7 +97,7 @@ struct PhysicsSpec {
   // joint springs in one O(links) pass (tether/soft_contacts.h), 9-17x faster per step at 20-40
   // links (the line and sine scenes use it); a pill-shaped capsule dragged along a plate rolls
   // back against the pull with it, and tethers with little joint damping (1e-5) blow up after
-  // falling onto the floor (issue 4). Key `contact: bullet | soft`.
+  // falling onto the floor. Key `contact: bullet | soft`.
   bool soft_contact = false;
   // soft contacts: articulated solves per step for the stick/slide iteration (tether/soft_contacts.h).
   // 1: friction lagged by one step, no re-solve (the sine's lateral error within 0.3 % of 4 passes,
@@ -119,7 +119,7 @@ struct RunSpec {
   int trials = 1;                   // closed loop: trials of `capsim run` (seeds seed..seed+trials-1); --trials overrides
 };
 
-// Open-loop motion of the arm (physics-world issue, tests): either joint waypoints or EPM-centre
+// Open-loop motion of the arm (the drag scene, tests): either joint waypoints or EPM-centre
 // waypoints (orientation held at its initial value, solved by damped least-squares IK), linearly
 // interpolated in time and held after the last one. Empty: the arm holds q0.
 struct ScriptWaypoint {
@@ -133,7 +133,7 @@ struct ScriptSpec {
 };
 
 
-// Closed loop (controller issue): scene/scene_section_control.cc documents the keys.
+// Closed loop: scene/scene_section_control.cc documents the keys.
 struct ControlSpec {
   controller::ControlParams params;  // k_p, k_o > 0 required when a trajectory is given
   double failure_time = 1.0;         // s a failing status (joint-limit, weak-coupling, invalid-input) may persist before the run stops
@@ -218,7 +218,7 @@ struct ExpectBound {
   std::string where;                // "FILE:LINE:COL: expect.KEY" for messages
 };
 
-// Off-screen rendering (render issue; scene/scene_section_render.cc documents the keys).
+// Off-screen rendering (scene/scene_section_render.cc documents the keys).
 struct RenderSpec {
   enum class View { kOverview, kFollow } view = View::kOverview;
   bool has_camera = false;          // true: camera_position/target/fov_deg place the camera (view ignored)

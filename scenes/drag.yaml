@@ -1,4 +1,4 @@
-# Open loop (physics-world issue, issue 4): the EPM drags the capsule 20 cm along the barrier.
+# Open loop: the EPM drags the capsule 20 cm along the barrier.
 # The arm follows a script of EPM-centre waypoints (orientation held at its initial value):
 # 1 s at rest over the capsule's start so that it settles against the plate, then 20 cm along +x
 # at 2 cm/s, then 2 s of hold. The capsule should follow without penetrating the plate beyond 1 mm.
@@ -25,9 +25,9 @@ arm:
   q0: [0.321750554, 0.770547685, 1.897619224, 0.0, 0.473425745, 1.892546881]
   # the URDF's mount: EPM centre 0.085 m out along the flange axis, Ez perpendicular to it
   epm_mount: {position: [0.0, 0.0, 0.085], rpy: [0.0, 1.5707963267948966, 0.0]}
-  joint_speed_limit: 0.5      # rad/s, a low speed override as in the lab (robot.md)
+  joint_speed_limit: 0.5      # rad/s, a low speed override as in the lab (docs/robot.md)
 
-epm:                          # N52, 4 in x 4 in, axial (reference/magnetics.md)
+epm:                          # N52, 4 in x 4 in, axial (docs/magnetics.md)
   radius: 0.0508
   length: 0.1016
   remanence: 1.48

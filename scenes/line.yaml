@@ -1,4 +1,4 @@
-# The paper's first experiment (Taddese et al. 2016, Section IV; reference/controller.md):
+# The paper's first experiment (Taddese et al. 2016, Section IV; docs/controller.md):
 # the capsule follows a straight line of 0.4 m starting near x = 0.2 m, heading along the path,
 # pressed from below against a horizontal barrier by the EPM's attraction, with its tether passing
 # through a constraint near the start of the path. SI units; angles in rad.
@@ -9,8 +9,8 @@
 #   EPM centre 0.100 m above the capsule (z = 0.120), magnetization horizontal along -x, so the
 #   field below it, in its mid-plane, points along +x: the capsule's heading.
 #
-# This file describes the world, magnets, tether, physics and run, then the closed loop (controller
-# issue 5) in the sections at the end:
+# This file describes the world, magnets, tether, physics and run, then the closed loop in the
+# sections at the end:
 #   control:       rate 100 Hz, gains K_p and K_o, task weights W_x favouring heading, damping,
 #                  null-space posture (elbow up, q0 below), trajectory: line from (0.2, 0) to (0.6, 0)
 #                  at z = 0.020, heading tangent (+x)
@@ -28,9 +28,9 @@ arm:
   q0: [0.321750554, 0.770547685, 1.897619224, 0.0, 0.473425745, 1.892546881]
   # the URDF's mount: EPM centre 0.085 m out along the flange axis, Ez perpendicular to it
   epm_mount: {position: [0.0, 0.0, 0.085], rpy: [0.0, 1.5707963267948966, 0.0]}
-  joint_speed_limit: 0.5      # rad/s, a low speed override as in the lab (robot.md)
+  joint_speed_limit: 0.5      # rad/s, a low speed override as in the lab (docs/robot.md)
 
-epm:                          # N52, 4 in x 4 in, axial (reference/magnetics.md)
+epm:                          # N52, 4 in x 4 in, axial (docs/magnetics.md)
   radius: 0.0508
   length: 0.1016
   remanence: 1.48
@@ -62,9 +62,9 @@ tether:
   mass: 0.020                 # about 1200 kg/m^3 over the 6 mm section
   bending_stiffness: 1.0e-4   # EI, N m^2 (soft silicone tube with wires)
   torsional_stiffness: 6.7e-5 # GJ, N m^2 = EI / (1 + nu), nu ~ 0.5
-  # N m^2 s: c = damping / l, c / k = 0.1 s per joint. (Session 4 ran these scenes at 1e-4: lighter
-  # damping blew the tether up; the cause was rounding in the articulated solve under stiff contact
-  # loads, fixed in eb7ff3d; at 1e-5 every trial runs, the figures within 0.1 mm of 1e-4's.)
+  # N m^2 s: c = damping / l, c / k = 0.1 s per joint. Every trial runs stably at 1e-5 (the
+  # articulated solve keeps its accuracy under stiff contact loads, tether/articulated_solve.cc),
+  # with tracking figures within 0.1 mm of those at 1e-4.
   damping: 1.0e-5
   friction: 0.3
   anchor: {position: [-0.411, 0.0, 0.020], rpy: [0.0, 0.0, 0.0]}
@@ -93,17 +93,15 @@ barriers:
     friction: 0.2
 
 physics:
-  # 2 ms: the tables do not move with the step (4 trials each, lateral mean / max, mm, at 71c2342:
-  # 4 friction passes: sine 2.285 / 8.12 at 0.5 ms, 2.306 / 8.16 at 1 ms, 2.299 / 8.14 at 2 ms,
-  # 2.332 / 8.23 at 5 ms; line 0.606 at 0.5 and 1 ms, 0.597 at 2 ms; with one pass, 1a9e63e: sine
-  # 2.311 / 2.312 and line 0.603 / 0.604 at 1 / 2 ms; the stiffest tether of the sweep, 8 trials,
-  # the same at 1 and 2 ms) and the loop runs twice as fast (issue 4). Measured with the soft
-  # contacts; Bullet's contact rows were measured at 1 ms only.
+  # 2 ms: the tracking figures do not depend on the step (soft contacts, 4 trials each, from 0.5 to
+  # 5 ms: the sine's lateral mean deviation within 0.05 mm and its max within 0.15 mm, the line's
+  # mean within 0.01 mm; the stiffest tether of the sweep, 8 trials, the same at 1 and 2 ms), and
+  # the loop runs twice as fast as at 1 ms. Bullet's contact rows are checked at 1 ms only.
   dt: 0.002
   gravity: [0, 0, -9.81]
   # the tether and capsule touch the floor and plate through soft contacts solved with the tether's
   # springs, O(links): the 4-trial sine runs ~50x faster than real time with them (at 2 ms), ~1x
-  # with Bullet's contact rows (at 1 ms), and tracked as well (issue 4)
+  # with Bullet's contact rows (at 1 ms), and track as well
   contact: soft
   # Bullet's solver is left with nothing to solve with soft contacts; 10 for `--set physics.contact=bullet`
   solver_iterations: 10
@@ -130,9 +128,9 @@ control:                      # the paper's position + heading controller (scene
   filter: {position_time_constant: 0.05, heading_time_constant: 0.05, velocity_time_constant: 0.1}
   feed_forward_gain: 1.0
   # Additions to the paper's loop (controller/control_loop.h), each measured on the sine
-  # (notes on issue 5): the desired path's rates are fed forward instead of the noisy estimate's
+  # scene: the desired path's rates are fed forward instead of the noisy estimate's
   # (6 mm noise at 100 Hz makes the estimated velocity ~6x the path speed); the normal force is
-  # held at its starting value (without it the EPM sank 3 cm in 10 s and friction ran away); the
+  # held at its starting value (without it the EPM sinks 3 cm in 10 s and friction runs away); the
   # horizontal torque is held at zero (the capsule stays flat and in the EPM's mid-plane); the EPM
   # centre never goes below 9 cm (plate top 3.5 cm + EPM radius 5.08 cm: the arm has no colliders).
   feed_forward_source: desired

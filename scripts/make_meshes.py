@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes the project's own meshes into urdf/meshes/ (python3 standard library only).
 
-The arm's links are simple solids (cylinders and boxes) sized after robot.md's link lengths. Each link
+The arm's links are simple solids (cylinders and boxes) sized after docs/robot.md's link lengths. Each link
 is described once here, in its URDF link frame, and used twice: as OBJ meshes (this script) and for the
 link's mass, centre of mass and inertia (scripts/make_urdf.py imports LINK_SOLIDS), so the inertias are
 those of the solids that are drawn.
@@ -46,11 +46,11 @@ def box(lo, hi):
 
 # The EPM assembly (link 'epm', frame E: origin at the magnet centre, Ez = magnetization). Default mount
 # (make_urdf.py, joint epm_mount): magnet centre EPM_OFFSET out along the flange axis Tz, Ez = Tx.
-EPM_RADIUS = 0.0508   # m, 4 in diameter (reference/magnetics.md)
+EPM_RADIUS = 0.0508   # m, 4 in diameter (docs/magnetics.md)
 EPM_LENGTH = 0.1016   # m, 4 in long
 EPM_OFFSET = 0.085    # m, magnet centre from the flange face along the flange axis (> EPM_RADIUS: clears it)
 ADAPTER_HEIGHT = EPM_OFFSET - EPM_RADIUS  # m, flange face to the magnet's surface (touching, no overlap)
-NDFEB_DENSITY = 7500.0     # kg/m^3, sintered NdFeB: V = 8.24e-4 m^3 -> 6.18 kg (robot.md: ~6.2 kg)
+NDFEB_DENSITY = 7500.0     # kg/m^3, sintered NdFeB: V = 8.24e-4 m^3 -> 6.18 kg (docs/robot.md: ~6.2 kg)
 ALUMINIUM_DENSITY = 2700.0 # kg/m^3, adapter
 
 

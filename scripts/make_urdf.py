@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes urdf/rv6sdl.urdf from robot.md's DH table and the link solids of make_meshes.py.
+"""Writes urdf/rv6sdl.urdf from docs/robot.md's DH table and the link solids of make_meshes.py.
 
 Why generated: the joint origins are the DH transforms regrouped exactly (below), printed with 17
 significant digits, and the inertias are integrated from the very solids that are drawn. Edit this
@@ -23,7 +23,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import make_meshes as mm  # noqa: E402
 
 DEG = math.pi / 180.0
-# robot.md, Mitsubishi RV-6SDL: d (m), theta offset (deg), a (m), alpha (deg), min, max (deg), speed (deg/s)
+# docs/robot.md, Mitsubishi RV-6SDL: d (m), theta offset (deg), a (m), alpha (deg), min, max (deg), speed (deg/s)
 DH = [
     (0.350, 0.0, 0.085, -90.0, -170.0, 170.0, 250.0),
     (0.0, -90.0, 0.380, 0.0, -92.0, 135.0, 267.0),
@@ -35,7 +35,7 @@ DH = [
 # Joint torque limits for the simulator's servos, N m. Not from a datasheet (none is public): about 2-3x
 # the static gravity torque with the 7 kg EPM assembly at full horizontal reach.
 EFFORT = [400.0, 400.0, 200.0, 40.0, 40.0, 20.0]
-ARM_MASS = 58.0  # kg, robot.md; shared over the link solids by volume (uniform effective density)
+ARM_MASS = 58.0  # kg, docs/robot.md; shared over the link solids by volume (uniform effective density)
 
 
 # ----------------------------------------------------------------------------- small linear algebra
@@ -190,13 +190,13 @@ def main(argv):
 
     x = ['<?xml version="1.0"?>',
          '<!-- Mitsubishi MELFA RV-6SDL holding the 4 in x 4 in EPM (CapSim).',
-         '     Made by scripts/make_urdf.py from reference/robot.md: edit the script, not this file.',
-         '     Kinematics: robot.md\'s standard DH table regrouped exactly (see the script): joint i turns',
+         '     Made by scripts/make_urdf.py from docs/robot.md: edit the script, not this file.',
+         '     Kinematics: docs/robot.md\'s standard DH table regrouped exactly (see the script): joint i turns',
          '     about its own z after the fixed origin Tz(d_{i-1}) Tx(a_{i-1}) Rx(alpha_{i-1}) Rz(offset_i); the',
          '     DH theta offsets are in the zero pose. Limits in rad, velocity = maximum speed in rad/s.',
          '     Masses and inertias are an ASSUMPTION (no public data): each link is the solid cylinders and',
          '     boxes drawn in its mesh, of one uniform effective density %.1f kg/m^3 chosen so that the' % rho,
-         '     arm (base to flange) weighs %.0f kg (robot.md); inertias are those solids\' about their COM.' % ARM_MASS,
+         '     arm (base to flange) weighs %.0f kg (docs/robot.md); inertias are those solids\' about their COM.' % ARM_MASS,
          '     EPM: NdFeB cylinder R 0.0508 m, L 0.1016 m, %.0f kg/m^3, on an aluminium (%.0f kg/m^3) adapter'
          % (mm.NDFEB_DENSITY, mm.ALUMINIUM_DENSITY),
          '     block. Frame epm = E: origin at the magnet centre, +z along the magnetization. The default',

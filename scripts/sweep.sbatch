@@ -1,5 +1,5 @@
 #!/bin/bash
-# Slurm job array: one shard of a 64-way sweep per task (README "## Sweeps").
+# Slurm job array: one shard of a 64-way sweep per task (docs/sweeps.md, "Clusters").
 #   sbatch scripts/sweep.sbatch            # from the repository root, build/capsim built
 #   then: build/capsim sweep merge sweeps/stiffness/shard_* --out sweeps/stiffness/all
 # Resubmitting the same array redoes only the runs that are not complete.

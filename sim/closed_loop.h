@@ -1,5 +1,5 @@
 #pragma once
-// The closed loop in the simulator (controller issue): each control tick the true capsule magnet
+// The closed loop in the simulator: each control tick the true capsule magnet
 // position is read from the World, Gaussian noise of std localization.noise is added per axis
 // (the paper's truth-plus-noise simulation; the heading is passed true), and controller::ControlLoop
 // turns it and the measured joints into joint targets for the arm's servo. Physics runs at

@@ -2,8 +2,8 @@
 // The run loop: steps a World for the scene's duration, asks a control hook for joint targets once
 // per control tick, and logs rows at the scene's log rate. The open-loop hook follows Scene::script
 // (joint waypoints, or EPM-centre waypoints solved by IK with the initial EPM orientation held,
-// interpolated linearly in joint space between the solved waypoints); the closed-loop controller of
-// the next issue plugs in as another ControlHook.
+// interpolated linearly in joint space between the solved waypoints); the closed-loop controller
+// (sim/closed_loop.h) plugs in as another ControlHook.
 //
 // Outputs (written as *.tmp, renamed when complete, so a reader never sees half a file):
 //   DIR/log.csv       one header line "name [unit]" per column, then one row per log tick

@@ -1,5 +1,5 @@
 #pragma once
-// A parameter sweep over a scene (issue 7): the Cartesian product of `--set` value lists, K trials
+// A parameter sweep over a scene: the Cartesian product of `--set` value lists, K trials
 // each, optionally one shard of it. Pure planning, no runs: parsing, validation and the identity.
 //
 //   --set key=v1,v2,...          explicit values (each a YAML scalar; a value starting with '[' or

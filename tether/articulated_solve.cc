@@ -15,9 +15,9 @@
 // These are the textbook IA - U D^-1 U^T, pA + U D^-1 u and a' + S qdd with the cancellations
 // done by hand: in the COM form the rotational blocks come out of subtracting nearly equal
 // numbers. When stiff contact loads hold every link (h D ~ 6x the link's mass) the COM form with
-// dense 6x6 shifts lost ~4x per link: against a dense solve of a 30-link chain
+// dense 6x6 shifts loses ~4x per link: against a dense solve of a 30-link chain
 // (tests/tether/articulated_solve_test.cc, LongLoadedChainMatchesADenseSolve; |x - x_dense| /
-// |x_dense|, free root / clamped) it was off by 4.5e-2 / 1.1e-4, which blew light tethers up.
+// |x_dense|, free root / clamped) it is off by 4.5e-2 / 1.1e-4, enough to blow light tethers up.
 // Either change alone removes most of it: the COM form with the block shifts below 3.9e-9 /
 // 4.9e-11, the pivot form with dense shifts 1.4e-11 / 6.9e-13; both (this file) 1.4e-11 / 6.9e-13.
 // The shift of an inertia by X = [1 0; -[r]x 1] is done in 3x3 blocks: with I = [A B; B^T C],

@@ -3,9 +3,9 @@
 // joints, integrated by backward Euler in the articulated-body pass (default), as implicit
 // constraint rows, or as explicit joint torques.
 //
-// Joint coordinates (Bullet 3.24, checked in tests/tether/joint_springs_test.cc): a spherical joint
-// stores the rotation R(q) of the child relative to its rest frame, and its velocity dofs are the
-// child's angular velocity omega relative to the parent, in the child frame, so R' = R [omega]x.
+// Joint coordinates (Bullet 3.24): a spherical joint stores the rotation R(q) of the child relative
+// to its rest frame, and its velocity dofs are the child's angular velocity omega relative to the
+// parent, in the child frame, so R' = R [omega]x.
 // With theta = log(R) (rotation vector) the elastic energy is U = 1/2 sum_r K_r theta_r^2 and
 // theta' = Jr^-1(theta) omega, with the inverse right Jacobian of SO(3)
 //   Jr^-1 = I + [theta]x / 2 + (1 / |theta|^2 - (1 + cos|theta|) / (2 |theta| sin|theta|)) [theta]x^2.
@@ -29,9 +29,10 @@
 // (ArticulatedSolver::PrepareMotion) gives the same v+ without Bullet's pass (equal to round-off,
 // tests/tether/whole_step_test.cc).
 //
-// Implicit rows (the former default, kept for comparison; backward Euler on the elastic coordinate, one row per axis r, row velocity
-// v_r = (Jr^-1 omega)_r): the impulse over the step h is lambda = -h (K (theta + h v) + C v), with v
-// the end-of-step velocity. In the solver's soft-row form v + cfm lambda = rhs:
+// Implicit rows (kept for comparison with the articulated form; backward Euler on the elastic
+// coordinate, one row per axis r, row velocity v_r = (Jr^-1 omega)_r): the impulse over the step h
+// is lambda = -h (K (theta + h v) + C v), with v the end-of-step velocity. In the solver's soft-row
+// form v + cfm lambda = rhs:
 //   cfm = 1 / (h (h K + C)),  rhs = -K theta / (h K + C)   (ERP = h K / (h K + C) on -theta / h).
 // Bullet's fillMultiBodyConstraint sets cfm = 0, so after it we set m_jacDiagABInv = 1 / (A + cfm),
 // m_rhs = (rhs - v0) m_jacDiagABInv and m_cfm = cfm m_jacDiagABInv (the sequential-impulse solver

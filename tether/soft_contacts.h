@@ -3,11 +3,11 @@
 // the tether's backward-Euler step in O(links): no solver rows.
 //
 // Why. Bullet's multibody contact rows each cost O(dofs) to build and to apply per iteration, so a
-// tether lying on the floor costs O(links^2) per step (about 1.3 ms at 40 links, issue 4). And the
-// rows see the bare mass matrix M, not the M + hH (+ the contacts' impedance) of the implicit
-// springs: a row's impulse is answered one step late by the stiff implicit terms, and that
-// explicit coupling blew up 40- and 80-link tethers (measured, issue 4). Here every contact is in
-// the same linear solve as the springs.
+// tether lying on the floor costs O(links^2) per step (about 1.3 ms at 40 links). And the rows
+// see the bare mass matrix M, not the M + hH (+ the contacts' impedance) of the implicit springs:
+// a row's impulse is answered one step late by the stiff implicit terms, and that explicit
+// coupling makes 40- and 80-link tethers blow up. Here every contact is in the same linear solve
+// as the springs.
 //
 // Model. Each body carries contact points: spheres fixed in the body (tether links: P spheres of
 // the tether radius on the axis at x = ((j + 1/2) / P - 1/2) l, the half-link midpoints for P = 2,
@@ -41,8 +41,8 @@
 // penetration and 1/2 k (h v)^2 of energy from nothing). A touching contact stays a linear
 // spring-damper to the end of the step (no release within a step: passive, at the cost of a pull
 // of at most k times the separation reached within the step; releasing contacts whose linearized
-// force turned to a pull made whole chains of contacts flip, ran out of passes and pumped energy,
-// issue 4); a speculative one that does not push at the end of the step is dropped (re-solved
+// force turns to a pull makes whole chains of contacts flip, run out of passes and pump energy);
+// a speculative one that does not push at the end of the step is dropped (re-solved
 // without it while passes remain). After a solve
 // each contact's end-of-step force is checked: a sticking force outside the cone mu max(f_n, 0)
 // makes it slide, a sliding contact whose damper would need more than the stick impedance sticks,
@@ -57,10 +57,10 @@
 // spring starts at the touch: it damps the point's normal motion for that step, a pull if the
 // point leaves; passive, and the energy tests in tests/tether/soft_contacts_test.cc run with one
 // pass), reported as no contact.
-// Measured on the sine scene (2 trials, 30 s, dt 1 ms, 1a9e63e): lateral mean 2.621 mm with 1
-// pass, 2.604 with 2 (1.8 solves per step), 2.614 with 4 (2.7 solves, 45 % of the steps at the
-// limit: tether links at the cone's edge flip stick <-> slide from pass to pass); without the cap,
-// 2 passes gave 6.4 mm. A slide damper carried into the next step while f_n drops (a lift-off)
+// On the sine scene (2 trials, 30 s, dt 1 ms) the lateral mean deviation is 2.621 mm with 1 pass,
+// 2.604 with 2 (1.8 solves per step), 2.614 with 4 (2.7 solves, 45 % of the steps at the limit:
+// tether links at the cone's edge flip stick <-> slide from pass to pass); without the cap,
+// 2 passes give 6.4 mm. A slide damper carried into the next step while f_n drops (a lift-off)
 // gives friction above the cone for that step: bounded, one step long.
 // A resting tether sinks by its weight per length / stiffness (0.49 N/m / 1e5 N/m^2 = 5 um at the
 // defaults) and does not creep while it sticks (the bristle holds it).
@@ -96,8 +96,8 @@ struct ContactShape {
   // roll the body (the capsule). false: on the sphere's centre (the tether axis): friction slides
   // the tether but exerts no moment about its axis. A 6 mm tether dragged sideways at 0.4 m/s would
   // roll at v / r ~ 130 rad/s about its axis, whose moment of inertia is ~2e-9 kg m^2, and such spin
-  // through bent spherical joints is where explicit position integration gains energy (a 40-link
-  // tether blew up that way, issue 4); a real tether's roll is held by its own torsion and drag.
+  // through bent spherical joints is where explicit position integration gains energy (enough to
+  // make a 40-link tether blow up); a real tether's roll is held by its own torsion and drag.
   bool rolls = true;
 };
 

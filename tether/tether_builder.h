@@ -11,7 +11,7 @@
 //   clamped root: fixed base at the anchor (no mass), links 0..N-1 = tether links, link N = capsule.
 //   free root:    floating base = tether link 0, links 0..N-2 = tether links 1..N-1, link N-1 = capsule.
 //
-// Collision (reference/physics.md): the tether and the capsule collide with static geometry only
+// Collision (docs/physics.md): the tether and the capsule collide with static geometry only
 // (explicit group and mask; never with each other or themselves). Tether links are capsule shapes
 // of the tether radius (their margin is that radius, so no extra margin); the capsule is a capsule
 // shape of the shell radius. Contacts are only turned into solver rows within contact_threshold.

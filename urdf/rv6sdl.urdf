@@ -1,12 +1,12 @@
 <?xml version="1.0"?>
 <!-- Mitsubishi MELFA RV-6SDL holding the 4 in x 4 in EPM (CapSim).
-     Made by scripts/make_urdf.py from reference/robot.md: edit the script, not this file.
-     Kinematics: robot.md's standard DH table regrouped exactly (see the script): joint i turns
+     Made by scripts/make_urdf.py from docs/robot.md: edit the script, not this file.
+     Kinematics: docs/robot.md's standard DH table regrouped exactly (see the script): joint i turns
      about its own z after the fixed origin Tz(d_{i-1}) Tx(a_{i-1}) Rx(alpha_{i-1}) Rz(offset_i); the
      DH theta offsets are in the zero pose. Limits in rad, velocity = maximum speed in rad/s.
      Masses and inertias are an ASSUMPTION (no public data): each link is the solid cylinders and
      boxes drawn in its mesh, of one uniform effective density 2468.7 kg/m^3 chosen so that the
-     arm (base to flange) weighs 58 kg (robot.md); inertias are those solids' about their COM.
+     arm (base to flange) weighs 58 kg (docs/robot.md); inertias are those solids' about their COM.
      EPM: NdFeB cylinder R 0.0508 m, L 0.1016 m, 7500 kg/m^3, on an aluminium (2700 kg/m^3) adapter
      block. Frame epm = E: origin at the magnet centre, +z along the magnetization. The default
      mount (joint epm_mount) puts the centre 0.085 m out along the flange axis and Ez along the

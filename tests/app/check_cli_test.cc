@@ -98,7 +98,7 @@ TEST(CheckCli, EverySceneChecksAndReportsTheStartDistanceAndForce) {
 }
 
 // The paper geometry: EPM centre 0.1 m above the capsule, in its mid-plane, where
-// reference/magnetics.md gives the finite-finite force at 100 mm: 2.48923 N. The `exact` model
+// docs/magnetics.md gives the finite-finite force at 100 mm: 2.48923 N. The `exact` model
 // (3 x 8 grid, within 3e-7) must print it to its 5 digits; `exact-point` (the default) is within
 // 0.16 % of it, so 0.2 % bounds it.
 TEST(CheckCli, LineSceneStartsInTheEpmMidPlaneAtTheReferenceForce) {
@@ -117,7 +117,7 @@ TEST(CheckCli, OverridesApplyWithTheSameValidation) {
       RunCapsim({"check", SourcePath("scenes/line.yaml"), "--set", "magnetics.model=dipole"});
   ASSERT_EQ(dipole.exit_code, 0) << dipole.err;
   EXPECT_THAT(dipole.out, HasSubstr("magnetics  dipole"));
-  // the dipole model overestimates the mid-plane force at 100 mm: 3.69421 N (magnetics.md)
+  // the dipole model overestimates the mid-plane force at 100 mm: 3.69421 N (docs/magnetics.md)
   EXPECT_NEAR(NumberAfter(dipole.out, "|f| "), 3.69421, 0.5e-4 * 3.69421);
   // --set before the scene, repeated
   const RunResult two = RunCapsim({"check", "--set", "tether.links=12", "--set",

@@ -1,4 +1,4 @@
-// End-to-end tests of `capsim sweep` (issue 7) on short open-loop drag runs (run.duration 0.1 s):
+// End-to-end tests of `capsim sweep` on short open-loop drag runs (run.duration 0.1 s):
 // --jobs 1 and 2 give the same sweep.csv, equal to the same runs made one by one with `capsim run`;
 // a sweep killed with SIGKILL and started again equals an uninterrupted one; a failing run is
 // recorded and the sweep goes on (then exits 1); a closed-loop run missing an `expect:` bound is

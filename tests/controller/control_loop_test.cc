@@ -83,7 +83,7 @@ TEST_P(ControlLoopTest, PredictionMatchesWrenchChangeOfCommandedStep) {
 }
 
 // The posture task changes q_dot but not the wrench rate (speed limits inactive so that nothing
-// rescales): the 1e-9 bound, at the loop level.
+// rescales): the null-space task's 1e-9 bound, at the loop level.
 TEST_P(ControlLoopTest, PostureTaskDoesNotChangePredictedWrenchRate) {
   ControlParams plain = test::LoopParams(GetParam());
   plain.max_joint_speed.resize(0);  // the chain's maxima: far above these rates

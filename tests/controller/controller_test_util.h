@@ -1,8 +1,9 @@
 #pragma once
-// Shared set-up of the controller tests: the RV-6SDL from robot.md's DH table (controller/dh_table.h,
-// no URDF) with the default EPM mount, and a nominal working pose like the paper's: capsule on a
-// horizontal barrier, heading +x, EPM 0.12 m above it with its magnetization along -x, so the field
-// at the capsule is along +x (aligned with the capsule) and the force attracts it upward.
+// Shared set-up of the controller tests: the RV-6SDL from docs/robot.md's DH table
+// (controller/dh_table.h, no URDF) with the default EPM mount, and a nominal working pose like the
+// paper's: capsule on a horizontal barrier, heading +x, EPM 0.12 m above it with its magnetization
+// along -x, so the field at the capsule is along +x (aligned with the capsule) and the force
+// attracts it upward.
 #include <cmath>
 
 #include <Eigen/Geometry>

@@ -62,7 +62,7 @@ std::vector<Truth> WorkspaceGrid() {
   return grid;
 }
 
-// The bounds: 0.5 mm and 0.5 deg, noise-free. The map method's 1 mm bicubic map
+// The required accuracy: 0.5 mm and 0.5 deg, noise-free. The map method's 1 mm bicubic map
 // interpolates the field to ~1e-5 relative (magnetics/field_map_error.h), i.e. ~10 um in position.
 constexpr double kMaxPositionError = 0.5e-3;
 constexpr double kMaxHeadingError = 0.5 * M_PI / 180;

@@ -1,6 +1,7 @@
-// Kinematics of the RV-6SDL built from robot.md's DH table (Eigen only; the URDF is checked against
-// the same table in tests/sim/chain_loader_test.cc): FK against the plain DH product, the Jacobian
-// against central differences, frame round trips, robot.md's wrist-centre figures, and IK.
+// Kinematics of the RV-6SDL built from docs/robot.md's DH table (Eigen only; the URDF is checked
+// against the same table in tests/scene/chain_loader_test.cc): FK against the plain DH product, the
+// Jacobian against central differences, frame round trips, docs/robot.md's wrist-centre figures,
+// and IK.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -17,9 +18,9 @@
 namespace capsim::controller {
 namespace {
 
-// FK is a product of ~12 rigid transforms of size ~1 m: double roundoff ~1e-15 m; 1e-9 (the issue's
-// figure) leaves six orders of margin for any regrouping error, which would show at the ~0.1 m
-// level.
+// FK is a product of ~12 rigid transforms of size ~1 m: double roundoff ~1e-15 m; 1e-9 (the
+// required accuracy) leaves six orders of margin for any regrouping error, which would show at the
+// ~0.1 m level.
 constexpr double kFkTolerance = 1e-9;  // m and rad
 constexpr int kSamples = 1000;
 
@@ -93,7 +94,8 @@ TEST(Kinematics, FramesComposeAndRoundTrip) {
   }
 }
 
-// FK at 0 would hide a missing theta offset: the zero pose has the forearm vertical (robot.md).
+// FK at 0 would hide a missing theta offset: the zero pose has the forearm vertical
+// (docs/robot.md).
 // The figures are quoted to 1 mm, so they are checked to half a millimetre; the exact values are
 // sums of link lengths (a1 - a3, 0, d1 + a2 + d4), checked to roundoff.
 TEST(Kinematics, WristCentreAtZeroMatchesRobotMd) {
@@ -166,7 +168,7 @@ TEST(Kinematics, LargestHorizontalWristReachWithinLimitsIs0p9016) {
     }
     best = std::max(best, f);
   }
-  // robot.md quotes 0.9016 m: half a unit in its last digit
+  // docs/robot.md quotes 0.9016 m: half a unit in its last digit
   EXPECT_NEAR(best, 0.9016, 5e-5);
 }
 

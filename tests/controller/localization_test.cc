@@ -119,7 +119,7 @@ TEST(FieldLocalization, RadialFieldIsNonNegativeAboveTheMidPlaneOutsideTheMagnet
 
 // Noise-free, the exact solver converges to the root of the exact model: Newton stops when its
 // step is below 1e-9 m, and its quadratic convergence leaves far less. 1e-8 m is the tolerance;
-// issue 6 asks for 0.5 mm.
+// the required accuracy is 0.5 mm.
 TEST(FieldLocalization, DipoleInversionPlusNewtonIsExactOverTheWorkspace) {
   std::mt19937_64 rng(11);
   const LocalizationConfig config;
@@ -139,7 +139,7 @@ TEST(FieldLocalization, DipoleInversionPlusNewtonIsExactOverTheWorkspace) {
 
 // Against the 1 mm map, the estimate is the root of the interpolant, off the true point by the map
 // error over the field's relative gradient: ~1e-7 relative (field_map_test) times r/3 ~ 1e-8 m.
-// 1e-6 m allows 100x; the issue's bound is 0.5 mm.
+// 1e-6 m allows 100x; the required accuracy is 0.5 mm.
 TEST(FieldLocalization, MapSearchPlusNewtonIsAccurateOverTheWorkspace) {
   std::mt19937_64 rng(12);
   const LocalizationConfig config;

@@ -62,7 +62,7 @@ TEST(NullSpacePosture, LeavesCommandedWrenchRateUnchanged) {
     NullSpacePosture posture(6);
     const Eigen::VectorXd q_null = posture.Calc(dls, MakePosture(s.nominal.q), s.nominal.q);
     const Vector6d task_rate = s.J_FA * q_task;
-    // the bound: the posture term moves the wrench rate by < 1e-9 of its size
+    // the bound: the posture term moves the wrench rate by < 1e-9 of its size
     EXPECT_LT((s.J_FA * q_null).norm(), 1e-9 * task_rate.norm());
     EXPECT_GT(q_null.norm(), 1e-3);  // rad/s: a real motion (the EPM's spin about its axis)
   }

@@ -1,4 +1,4 @@
-// The SVD-based weighted damped inverse against both closed forms of reference/controller.md, its
+// The SVD-based weighted damped inverse against both closed forms of docs/controller.md, its
 // lambda -> 0 limit, variable damping, frozen joints and the null-space projector.
 #include <cmath>
 #include <random>

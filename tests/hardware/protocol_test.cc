@@ -94,7 +94,7 @@ TEST(Protocol, EveryTypeRoundTripsBitForBit) {
   EXPECT_TRUE(std::isnan(out.targets.estimate_p[1]));
   EXPECT_EQ(Bits(out.targets.estimate_p[2]), Bits(-0.0));
   EXPECT_EQ(Bits(out.targets.estimate_h[1]), Bits(kOdd[3]));
-  // the appended v2 fields sit where the README table puts them (after the message text)
+  // the appended v2 fields sit where docs/hardware.md's table puts them (after the message text)
   std::int32_t status;
   std::memcpy(&status, b.data() + 32 + 240, 4);  // host order: the test machine is little-endian
   EXPECT_EQ(status, 5);
@@ -143,7 +143,10 @@ DecodeStatus DecodeBytes(const std::vector<std::uint8_t>& b) {
   return Decode(b.data(), b.size(), &p);
 }
 
+// Writes v little-endian at bytes [at, at + 4) of b, which must hold them (a test that edits past
+// the packet's end fails here rather than writing out of bounds).
 void PutU32(std::vector<std::uint8_t>* b, std::size_t at, std::uint32_t v) {
+  ASSERT_LE(at + 4, b->size()) << "edit at byte " << at;
   for (int i = 0; i < 4; ++i) (*b)[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
 }
 

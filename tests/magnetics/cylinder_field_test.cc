@@ -124,7 +124,8 @@ struct NamedPoint {
   double z_over_b;    // z / (L/2)
 };
 
-// Every class of point the issue lists, in units of R and L/2.
+// Every class of point where the field formulas need care (the axis, the end faces, the wall, the
+// edges, the far field, both sides of each branch switch), in units of R and L/2.
 const std::vector<NamedPoint>& ReferencePoints() {
   static const std::vector<NamedPoint> pts = {
       {"centre", 0, 0},
@@ -160,7 +161,7 @@ const std::vector<NamedPoint>& ReferencePoints() {
   return pts;
 }
 
-// The issue's figure: 1e-9 of |B|, per component. The reference itself is good to ~1e-15 (long
+// The required accuracy: 1e-9 of |B|, per component. The reference itself is good to ~1e-15 (long
 // double, adaptive tolerance 1e-15); the implementation measures below 1e-11 everywhere here
 // (worst: the axis at 40 b, where the closed form's end terms cancel); the test prints the worst.
 TEST(CylinderField, ClosedFormMatchesBiotSavartIntegralEverywhere) {
@@ -253,7 +254,7 @@ TEST(CylinderField, SideWallJumpIsRemanenceAndWallValueIsTheMean) {
   }
 }
 
-// reference/magnetics.md: |B| of the paper's EPM, exact, to its 6 printed decimals (T).
+// docs/magnetics.md: |B| of the paper's EPM, exact, to its 6 printed decimals (T).
 TEST(CylinderField, MatchesMagneticsMdFigures) {
   constexpr double kHalfLastDigit = 0.5e-6;  // the table's rounding
   struct Row {

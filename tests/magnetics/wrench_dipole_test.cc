@@ -45,7 +45,7 @@ TEST(DipoleWrench, MatchesGradientOfEnergyAndCrossProductOfIndependentField) {
   }
 }
 
-// reference/magnetics.md prints 6 significant digits: rounding is at most 5e-6 of the last digit's
+// docs/magnetics.md prints 6 significant digits: rounding is at most 5e-6 of the last digit's
 // place, i.e. <= 1.1e-6 relative for every entry (the worst is -0.461776); 2e-6 leaves a margin.
 constexpr double kTableTolerance = 2e-6;
 constexpr double kTableD[] = {0.060, 0.080, 0.100, 0.120, 0.150, 0.200};

@@ -56,7 +56,7 @@ double NormalizedError(const MagnetPair& grid, const Config& c) {
   return std::max(d.force, d.torque);
 }
 
-// Table rows of reference/magnetics.md have 6 significant digits (<= 1.1e-6 relative rounding); the
+// Table rows of docs/magnetics.md have 6 significant digits (<= 1.1e-6 relative rounding); the
 // default grid is within 5e-7 of converged face-on at the 3.6 mm gap (below): 2e-6 relative.
 constexpr double kTableTolerance = 2e-6;
 
@@ -81,7 +81,7 @@ TEST(ExactWrench, MatchesMidPlaneTable) {
   }
 }
 
-// reference/magnetics.md: the point capsule in the exact EPM field is within 0.16 % of the force
+// docs/magnetics.md: the point capsule in the exact EPM field is within 0.16 % of the force
 // and 0.3 % of the torque of the finite-finite model. Measured here, at the table distances:
 // - the table poses (heading along the local field): force within 0.163 % (60 mm mid-plane row;
 //   quoted rounded as 0.16 %), so 0.17 %;

@@ -1,4 +1,4 @@
-// The wrench models and their Jacobians never allocate (issue 2: no allocation in evaluation), so
+// The wrench models and their Jacobians never allocate, so
 // the controller and the physics step can call them from their real-time paths. malloc and friends
 // are interposed in this file for the whole test_magnetics program; they only count while a test
 // turns counting on (operator new, std::string and Eigen all end in malloc).

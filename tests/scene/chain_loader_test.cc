@@ -1,6 +1,7 @@
-// The URDF chain loader: urdf/rv6sdl.urdf against robot.md's DH table (controller/dh_table.h, an
-// independent description of the same arm), frame round trips of the loaded links, and every kind
-// of bad URDF rejected with a message naming the file, the line, the element and what was expected.
+// The URDF chain loader: urdf/rv6sdl.urdf against docs/robot.md's DH table (controller/dh_table.h,
+// an independent description of the same arm), frame round trips of the loaded links, and every
+// kind of bad URDF rejected with a message naming the file, the line, the element and what was
+// expected.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -29,7 +30,7 @@ const std::string kArmUrdf = std::string(CAPSIM_SOURCE_DIR) + "/urdf/rv6sdl.urdf
 
 // FK: a product of ~12 rigid transforms of size ~1 m, roundoff ~1e-15; the URDF stores the joint
 // origins with 17 significant digits and urdfdom turns rpy into a quaternion (another ~1e-16).
-// 1e-9 m and rad are the issue's figures; a wrong origin or offset shows at >= 1e-3.
+// 1e-9 m and rad are the required accuracy; a wrong origin or offset shows at >= 1e-3.
 constexpr double kFkTolerance = 1e-9;
 
 Eigen::VectorXd RandomQ(const controller::KinematicChain& chain, std::mt19937_64& rng) {
@@ -105,14 +106,15 @@ TEST(ChainLoader, DefaultEpmMountIsPerpendicularToTheFlangeAxisAndClearOfIt) {
 
 TEST(ChainLoader, Rv6sdlWristCentreAtZeroMatchesRobotMd) {
   const UrdfArm arm = LoadUrdfArm(kArmUrdf);
-  // robot.md quotes (-0.015, 0, 1.155) m to 1 mm
+  // docs/robot.md quotes (-0.015, 0, 1.155) m to 1 mm
   const Eigen::Vector3d p =
       controller::CalcLinkPoses(arm.chain, Eigen::VectorXd::Zero(6))[4].translation();
   EXPECT_LT((p - Eigen::Vector3d(-0.015, 0, 1.155)).cwiseAbs().maxCoeff(), 5e-4);
 }
 
-// Links, masses and meshes: an arm of ~58 kg (robot.md) plus the ~6.2 kg magnet on its adapter;
-// every mesh resolved to an absolute existing file with the millimetre scale the URDF declares.
+// Links, masses and meshes: an arm of ~58 kg (docs/robot.md) plus the ~6.2 kg magnet on its
+// adapter; every mesh resolved to an absolute existing file with the millimetre scale the URDF
+// declares.
 TEST(ChainLoader, Rv6sdlLinksCarryMassesAndResolvedMeshes) {
   const UrdfArm arm = LoadUrdfArm(kArmUrdf);
   std::vector<std::string> names;

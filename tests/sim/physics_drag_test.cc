@@ -4,7 +4,7 @@
 //    magnet's pull along the plate overcomes Coulomb friction (mu times the normal force
 //    f_z - m g) plus the tether's sliding drag; the lag is bounded by the one the magnetic model
 //    alone gives (capsule heading along the local field, as the statics test checks);
-//  - it never penetrates the plate by more than 1 mm (the bound);
+//  - it never penetrates the plate by more than 1 mm (the required bound);
 //  - the result does not hinge on the step: halving it changes little (soft contacts: the scene's
 //    2 ms against 1 ms; Bullet's rows: 1 ms against 0.5 ms).
 // All of it for both contact models (physics.contact: soft, the scene's, and bullet's rows).
@@ -164,11 +164,11 @@ TEST_P(PhysicsDrag, HalvingTheStepChangesTheDragLittle) {
   EXPECT_NEAR(fine().capsule_travel, coarse().capsule_travel, 0.005);
 }
 
-// A coarse tether follows too: with two contact points per link, links of 60 mm and longer caught
-// a post's edge with their free middle and held the capsule back (6 and 8 links stalled at 1 and
-// 2 ms, 10 links at 2 ms: the capsule moved 2.5 cm of the EPM's 12); the points are now at most
-// two tether diameters apart (tether_builder.cc). A coarser tether drags a little more (6 and 10
-// links: 6.3 cm of travel against the 30-link tether's 7.0); a snag left 2.5 cm, so at least 80 %.
+// A coarse tether follows too: its contact points are at most two tether diameters apart
+// (tether_builder.cc); with only two per link, links of 60 mm and longer catch a post's edge with
+// their free middle and hold the capsule back (6 and 8 links stall at 1 and 2 ms, 10 links at 2 ms:
+// the capsule moves 2.5 cm of the EPM's 12). A coarser tether drags a little more (6 and 10 links:
+// 6.3 cm of travel against the 30-link tether's 7.0); a snag leaves 2.5 cm, so at least 80 %.
 TEST(PhysicsDragCoarse, CoarseTethersDoNotSnagOnThePosts) {
   const DragTrace fine_tether = RunDrag(DragScene(2e-3, "soft"));
   for (int links : {6, 10}) {

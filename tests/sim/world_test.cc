@@ -70,9 +70,9 @@ EnergyTrace RunEnergy(const Scene& scene, tether::SpringMode mode, double second
 // Symplectic Euler with explicit springs conserves a shadow energy: the total stays within
 // O(h w) of its start. Released straight, this tether (EI = 1e-2 N m^2, 2 cm links, 5 g capsule)
 // oscillates about a ~2 cm sag; its highest mode has w ~ 5e3 rad/s, so h = 0.25 ms keeps h w < 2.
-// 1 % of the exchanged energy (the largest kinetic energy) is the issue's bound.
-// Measured, not asserted: a very soft tether (EI = 1e-4) whipping through large folds lost ~12 %
-// within 0.2 s in both spring modes (an unexplained event; reported on issue 4).
+// The bound: 1 % of the exchanged energy (the largest kinetic energy).
+// Not asserted: a very soft tether (EI = 1e-4) whipping through large folds loses ~12 % within
+// 0.2 s in both spring modes (unexplained).
 TEST(World, EnergyIsConservedWithoutDampingInputOrContact) {
   const EnergyTrace t =
       RunEnergy(FreeTetherScene(0.0, 1e-2, 2.5e-4), tether::SpringMode::kExplicit, 10.0);
@@ -104,7 +104,7 @@ using test_scenes::PressedCapsuleScene;
 // f + m g + f_contact = m a. The capsule is round and the magnet symmetric about its axis, so it
 // can roll sideways (across the plate, nothing damps that) and it does oscillate by a few mm about
 // the field's minimum; so the balance is checked on the average over the second second
-// (~6 periods: m <a> ~ m dv / T ~ 1e-3 N). 1 % of |f| (~2.5 N) is the issue's bound; the heading
+// (~6 periods: m <a> ~ m dv / T ~ 1e-3 N). 1 % of |f| (~2.5 N) is the bound; the heading
 // follows the local field within 0.01 rad (the tether's joint stiffness 2e-5 N m/rad against
 // m |B| ~ 0.1 N m/rad leaves ~1e-4 rad).
 // The same holds with the soft contacts (physics.contact: soft, tether/soft_contacts.h), whose

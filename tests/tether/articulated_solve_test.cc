@@ -217,10 +217,10 @@ TEST_P(ArticulatedSolve, WithBodyLoadsSolvesMassPlusLoads) {
 // give it, a 30-link chain bent by up to 0.2 rad per joint. x must match a dense LDLT solve of
 // (M + sum J^T B J + A) x = tau + sum J^T f, with M = sum J_b^T I_b J_b assembled from the body
 // Jacobians (no inversion). Measured |x - x_dense| / |x_dense| (free / clamped): the COM-form
-// recursion with dense 6x6 shifts 4.5e-2 / 1.1e-4 (its rounding grew ~4x per link; that blew long
-// and lightly damped tethers up), the COM form with block shifts 3.9e-9 / 4.9e-11, the pivot form
-// (articulated_solve.cc) 1.4e-11 / 6.9e-13. Tolerance 1e-9: fails both COM forms (free root), with
-// room above the pivot form's 1.4e-11 for other compilers' rounding.
+// recursion with dense 6x6 shifts 4.5e-2 / 1.1e-4 (its rounding grows ~4x per link, enough to
+// blow long and lightly damped tethers up), the COM form with block shifts 3.9e-9 / 4.9e-11, the
+// pivot form (articulated_solve.cc) 1.4e-11 / 6.9e-13. Tolerance 1e-9: fails both COM forms (free
+// root), with room above the pivot form's 1.4e-11 for other compilers' rounding.
 TEST_P(ArticulatedSolve, LongLoadedChainMatchesADenseSolve) {
   const bool fixed = GetParam();
   testing::BareWorld bare{btVector3(0, 0, 0)};
@@ -446,8 +446,8 @@ TEST_P(ArticulatedSolve, InMotionWithArmatureAndLoads) {
 }
 
 // A fixed joint between two spherical ones (PrepareMotion's other branch: the child's COM as a point
-// of the parent, c_r only), a free and a fixed base, against Bullet's update as above (from the
-// review, /work/notes/reports/s6-review.md: 2e-16). A revolute joint is not modelled: rejected.
+// of the parent, c_r only), a free and a fixed base, against Bullet's update as above (they agree
+// to ~2e-16). A revolute joint is not modelled: rejected.
 TEST(ArticulatedSolveMotion, AFixedJointEqualsBulletsVelocityUpdate) {
   for (bool fixed_base : {true, false}) {
     btMultiBody mb(3, 0.01, btVector3(1e-5, 2e-5, 3e-5), fixed_base, false);

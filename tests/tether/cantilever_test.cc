@@ -70,15 +70,15 @@ double SettledTipSag(const TetherParams& p, double gravity, double tip_load, Spr
 double TipLoadRatio(int n) { return 1 + 1.0 / (2.0 * n * n); }
 double OwnWeightRatio(int n) { return 1 + 1.0 / (1.0 * n * n); }
 
-// The issue's bound against beam theory is 2 %; the chain must also match its own predicted
+// The bound against beam theory is 2 %; the chain must also match its own predicted
 // discretization error to 0.1 % (what remains: O((delta/L)^2) nonlinearity and solver residue).
 constexpr double kBeamTolerance = 0.02;
 constexpr double kDiscreteTolerance = 1e-3;
 
 // Solver iterations per step. The default implicit springs (backward Euler in the articulated-body
 // pass, joint_springs.h) need none: the statics are exact after one solve per step, at any
-// stiffness and chain length. (The former constraint-row springs needed 500 Gauss-Seidel
-// iterations at N = 10 and were unstable at N = 40 even with 500: 120 nearly hard rows along a
+// stiffness and chain length. (The constraint-row springs need 500 Gauss-Seidel
+// iterations at N = 10 and are unstable at N = 40 even with 500: 120 nearly hard rows along a
 // chain. SpringModes.ArticulatedAndRowSpringsAgreeAtTenLinks below keeps them comparable.)
 constexpr int kIterations = 10;
 
@@ -116,7 +116,7 @@ TEST(SpringModes, ArticulatedAndRowSpringsAgreeAtTenLinks) {
 }
 
 // The naive layout (every joint EI / l, none at the tip) is the left Riemann sum: its error is the
-// factor (N+1)(2N+1)/(2N^2) the issue quotes. Our calibrated joints remove it: the two differ by
+// factor (N+1)(2N+1)/(2N^2) (docs/physics.md). Our calibrated joints remove it: the two differ by
 // more than 10 % at N = 10, so this test fails if the end-joint calibration is lost.
 TEST(Cantilever, CalibrationBeatsNaiveLayoutByTheExpectedFactor) {
   const int n = 10;

@@ -218,8 +218,8 @@ TEST_P(FrictionPasses, FrictionStaysInTheConeWhileATetherIsPulledSideways) {
 }
 
 // Landing on a frictionless floor with a sideways speed, the tether keeps it: no contact may
-// stick, not even in its first step (with one pass a new contact started sticking until its first
-// step's end: the landing stopped 99 % of the sideways speed, h D / m ~ 2 per link). Within 0.1 %:
+// stick, not even in its first step (a new contact sticking until its first step's end would stop
+// 99 % of the sideways speed at the landing, h D / m ~ 2 per link). Within 0.1 %:
 // only the joints' and the contacts' normal damping act, and neither along y.
 TEST_P(FrictionPasses, LandingOnAFrictionlessFloorKeepsTheSidewaysSpeed) {
   FloorTether t(10, 0.0, 0, 0.002, 1e-4, 100, passes());
@@ -236,14 +236,14 @@ TEST_P(FrictionPasses, LandingOnAFrictionlessFloorKeepsTheSidewaysSpeed) {
 INSTANTIATE_TEST_SUITE_P(SoftContacts, FrictionPasses,
                          ::testing::Combine(::testing::Values(1, 2, 4), ::testing::Values(1e-3, 2e-3)));
 
-// The case that blew up before the articulated solve was written about the joint pivots (eb7ff3d):
-// a 30-link free tether with light joint damping (1e-5, the scenes'), every velocity perturbed by up
-// to 5 cm/s or rad/s, dropped 17 mm onto a floor with friction (stiff contacts: h D ~ 6x a link's
-// mass). It blew up within 0.1 s of landing (energy +164 J in one step); now its energy never rises
-// (same 1e-9 J bound per step as above) and it comes to rest. Also with 10x the contact damping:
-// there a speculative contact's spring, stretched across the gap, pulled the point toward the
-// surface (+6e-7 J at the landing); switching such contacts off instead let the point sink
-// unresisted (+5e-4 J); the spring now starts at the touch (soft_contacts.cc).
+// A case that needs the articulated solve about the joint pivots (tether/articulated_solve.cc; with
+// the COM form it blows up within 0.1 s of landing, +164 J in one step): a 30-link free tether with
+// light joint damping (1e-5, the scenes'), every velocity perturbed by up to 5 cm/s or rad/s,
+// dropped 17 mm onto a floor with friction (stiff contacts: h D ~ 6x a link's mass). Its energy
+// never rises (same 1e-9 J bound per step as above) and it comes to rest. Also with 10x the contact
+// damping, where it matters when a speculative contact's spring starts: stretched across the gap
+// it would pull the point toward the surface (+6e-7 J at the landing), and with such contacts off
+// the point would sink unresisted (+5e-4 J); it starts at the touch (soft_contacts.cc).
 class LightlyDampedDrop : public ::testing::TestWithParam<double> {};
 
 TEST_P(LightlyDampedDrop, TetherDroppedWithSpinNeverGainsEnergy) {

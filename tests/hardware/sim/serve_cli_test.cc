@@ -153,11 +153,15 @@ TEST(ServeCli, LockStepEqualsTheInProcessRunBitForBitInSensorsMode) {
         EXPECT_EQ(f[x_col], "nan") << i;
       }
     }
-    // how many the strict gate rejects depends on the capsule's motion (physics changes move it:
-    // 29 to 75 of 120 seen); what matters is that both paths were compared
+    // how many the strict gate rejects depends on the capsule's motion (any change to the physics
+    // moves it, anywhere from 29 to 75 of 120); what matters is that both paths were compared
     const int ticks = static_cast<int>(rows.size()) - 2;
-    if (variant == 0) EXPECT_GT(ok, ticks * 9 / 10);
-    if (variant == 1) EXPECT_GE(std::min(ok, rejected), 10);
+    if (variant == 0) {
+      EXPECT_GT(ok, ticks * 9 / 10);
+    }
+    if (variant == 1) {
+      EXPECT_GE(std::min(ok, rejected), 10);
+    }
     const nlohmann::json ja = Summary(in_process), jb = Summary(served);
     for (const char* key : {"lateral_deviation_mean_mm", "heading_error_mean_rad",
                             "estimate_position_error_mean_mm", "estimate_heading_error_max_rad",

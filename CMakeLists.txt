@@ -29,6 +29,7 @@ add_subdirectory(controller)
 include(CapsimSceneDeps)
 if(CAPSIM_WITH_SIM)
   include(CapsimDeps)
+  add_subdirectory(mesh)    # mesh files through assimp
   add_subdirectory(tether)
   add_subdirectory(render)
 endif()

@@ -117,6 +117,11 @@ void RunClosedLoopTrials(const sim::Scene& scene, const sim::ArmModel& arm, cons
               "%.2f s wall (%.2fx real time)\n",
               pooled.max_magnetic_force, pooled.max_barrier_force, pooled.simulated_time,
               pooled.wall_time, get("real_time_factor"));
+  if (get("arm_contact_steps") > 0) {
+    std::printf("arm contacts (arm.on_contact: report): %.0f steps, deepest %.3g mm; details in each "
+                "trial's summary.json (arm_contact_first)\n",
+                get("arm_contact_steps"), get("arm_contact_max_depth_mm"));
+  }
   // each of the scene's bounds, held or not (the failed ones are also named on stderr)
   for (const sim::ExpectBound& b : scene.expect) {
     std::string range;

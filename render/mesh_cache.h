@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "mesh/mesh_file.h"
 #include "render/triangle_mesh.h"
 
 namespace capsim::render {
@@ -27,7 +28,7 @@ class MeshCache {
   std::map<std::string, std::unique_ptr<TriangleMesh>> meshes_;
 };
 
-// Reads one mesh file through assimp (no caching). Throws RenderError as MeshCache::Get.
-TriangleMesh LoadMeshFile(const std::string& path);
+// Reads one mesh file through assimp (no caching), as MeshCache::Get.
+using mesh::LoadMeshFile;
 
 }  // namespace capsim::render

@@ -28,6 +28,10 @@ struct ArmSpec {
   Eigen::VectorXd q0;               // initial joints, rad (size = URDF joints)
   PoseSpec epm_mount;               // X_TE: EPM centre on the flange; default (key absent): the URDF's EPM mount (Ez perpendicular to the flange axis)
   double joint_speed_limit = 0;     // rad/s applied to every joint if > 0 (else the URDF's limits)
+  // arm.on_contact: a link or the EPM touching anything (floor, barriers, the tether or capsule
+  // where they have colliders) stops the run (stop, the default) or is counted and reported in the
+  // summary (report).
+  bool stop_on_contact = true;
   // Optional tighter joint position limits [lower, upper] (rad), one per joint (empty: the URDF's),
   // e.g. to keep the elbow up as in the paper's Fig. 3. The loader checks lower < upper, that they
   // lie within the URDF's limits, and that q0 lies within them.

@@ -23,6 +23,11 @@ const std::vector<SceneKeyDoc>& SceneKeyDocs() {
        "the URDF's limits"},
       {"arm.joint_speed_limit", "rad/s",
        "Speed limit applied to every joint; it can only slow the arm, so it is at most the URDF's slowest joint limit (the range shown is that of urdf/rv6sdl.urdf). 0: the URDF's per-joint limits."},
+      {"arm.on_contact", "-",
+       "What a contact of an arm link or the EPM with anything else (floor, barriers; the tether and "
+       "capsule where they have colliders) does: stop ends the run with a status naming the link, the "
+       "body, the time and the depth (exit 1); report counts the steps in contact and records the first "
+       "and the deepest in summary.json (arm_contact_steps, arm_contact_first, arm_contact_max_depth_mm)."},
       {"arm.q0", "rad", "A list of the initial joint angles, one per URDF joint, within the joint limits.", "required"},
       {"arm.urdf", "-",
        "Path (a string) of the arm's URDF file, relative to the scene's folder: six revolute joints up to an `epm` link, every mesh it names present.",

@@ -22,6 +22,11 @@ void ParseArmSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, 
   const YAML::Node q0 = r.Require("q0", "the initial joint angles (rad), one per joint");
   const YAML::Node limits = r.Get("joint_limits");
   const YAML::Node speed = r.Get("joint_speed_limit");
+  std::string on_contact = "stop";
+  if (r.Read("on_contact", &on_contact) && on_contact != "stop" && on_contact != "report") {
+    r.Fail("on_contact", "expected stop or report, got '" + on_contact + "'");
+  }
+  arm.stop_on_contact = on_contact == "stop";
   r.Finish();
 
   controller::KinematicChain chain;

@@ -14,6 +14,8 @@ const std::vector<const char*>& SummaryKeys() {
       "estimate_position_error_max_mm",  "estimate_heading_error_mean_rad",
       "estimate_heading_error_std_rad",  "estimate_heading_error_max_rad",
       "estimate_rejected_ticks",
+      // the arm's and the EPM's contacts (arm.on_contact: report)
+      "arm_contact_steps", "arm_contact_max_depth_mm",
   };
   return keys;
 }

@@ -30,6 +30,8 @@ ClosedLoopSamples PoolSamples(const std::vector<ClosedLoopSamples>& trials) {
     pooled.estimate_rejected_ticks += t.estimate_rejected_ticks;
     pooled.max_magnetic_force = std::max(pooled.max_magnetic_force, t.max_magnetic_force);
     pooled.max_barrier_force = std::max(pooled.max_barrier_force, t.max_barrier_force);
+    pooled.arm_contact_steps += t.arm_contact_steps;
+    pooled.arm_contact_max_depth = std::max(pooled.arm_contact_max_depth, t.arm_contact_max_depth);
     pooled.simulated_time += t.simulated_time;
     pooled.wall_time += t.wall_time;
   }
@@ -85,6 +87,8 @@ nlohmann::json MetricsJson(const ClosedLoopSamples& s) {
   j["metric_samples"] = s.lateral_m.size();
   j["max_magnetic_force_N"] = s.max_magnetic_force;
   j["max_barrier_contact_force_N"] = s.max_barrier_force;
+  j["arm_contact_steps"] = s.arm_contact_steps;
+  j["arm_contact_max_depth_mm"] = 1e3 * s.arm_contact_max_depth;
   j["simulated_time_s"] = s.simulated_time;
   j["wall_time_s"] = s.wall_time;
   j["real_time_factor"] = s.wall_time > 0 ? s.simulated_time / s.wall_time : 0.0;
@@ -215,6 +219,8 @@ ClosedLoopResult RunClosedLoop(const Scene& scene, const ArmModel& arm, const st
         std::max(result.samples.max_magnetic_force, world.magnetic_wrench().force.norm());
     result.samples.max_barrier_force =
         std::max(result.samples.max_barrier_force, world.BarrierContactForce().norm());
+    result.samples.arm_contact_steps = world.arm_contacts().steps;
+    result.samples.arm_contact_max_depth = world.arm_contacts().max_depth;
     if (on_step) on_step(world);
     if (progress && world.steps() % progress_every == 0) {
       progress(static_cast<double>(world.steps()) / total_steps);

@@ -71,6 +71,8 @@ struct ClosedLoopSamples {
   std::int64_t estimate_rejected_ticks = 0;  // sensors mode: metric ticks with a non-ok estimate
   double max_magnetic_force = 0;    // N
   double max_barrier_force = 0;     // N
+  std::int64_t arm_contact_steps = 0;  // steps in which the arm or the EPM touched something
+  double arm_contact_max_depth = 0;    // m
   double simulated_time = 0;        // s
   double wall_time = 0;             // s
 };

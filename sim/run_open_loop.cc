@@ -177,6 +177,12 @@ RunSummary RunScene(const Scene& scene, const ArmModel* arm, const RunOptions& o
     j["status"] = summary.status;
     j["ok"] = summary.ok;
     j["state_hash"] = HashHex(summary.state_hash);
+    if (world.has_arm()) {
+      const ArmContactReport& arm = world.arm_contacts();
+      j["arm_contact_steps"] = arm.steps;
+      j["arm_contact_max_depth_mm"] = 1e3 * arm.max_depth;
+      if (!arm.first.empty()) j["arm_contact_first"] = arm.first;
+    }
     if (options.extend_summary) options.extend_summary(&j);
     std::ofstream js(dir / "summary.json.tmp");
     js << j.dump(2) << "\n";

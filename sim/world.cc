@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include <bullet/BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
@@ -16,6 +17,7 @@
 #include <bullet/BulletCollision/CollisionDispatch/btManifoldResult.h>
 #include <bullet/BulletCollision/CollisionShapes/btBoxShape.h>
 #include <bullet/BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <bullet/BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <bullet/BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 
 #include "sim/bullet_convert.h"
@@ -61,6 +63,7 @@ const char* StepStatusName(StepStatus s) {
     case StepStatus::kBlowUp: return "blow-up";
     case StepStatus::kOutOfWorld: return "left the world";
     case StepStatus::kBadMagnetInput: return "bad magnet input";
+    case StepStatus::kArmContact: return "arm contact";
   }
   return "?";
 }
@@ -107,7 +110,9 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
     obj->setFriction(box.friction);
     obj->setRestitution(0);
     obj->setContactProcessingThreshold(options.contact_threshold);
-    w->addCollisionObject(obj.get(), tether::kGroupStatic, tether::kGroupTether | tether::kGroupCapsule);
+    w->addCollisionObject(obj.get(), tether::kGroupStatic,
+                          tether::kGroupTether | tether::kGroupCapsule | kGroupArm);
+    static_names_.push_back(box.name);
     for (int c = 0; c < 8; ++c) {
       const Eigen::Vector3d corner((c & 1 ? 0.5 : -0.5) * box.size.x(), (c & 2 ? 0.5 : -0.5) * box.size.y(),
                                    (c & 4 ? 0.5 : -0.5) * box.size.z());
@@ -186,11 +191,20 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
     }
     arm_ = std::make_unique<ArmBody>(arm->chain, arm->inertials, q0, limits);
     q_target_ = q0;
+    if (!scene.arm.urdf.empty()) {
+      // the links' collision geometry; the chain itself is the scene's (its base and EPM mount)
+      arm_links_ = LoadUrdfArm(scene.arm.urdf).links;
+      arm_colliders_ = std::make_unique<ArmColliders>(
+          arm_links_, w, kGroupArm, tether::kGroupStatic | tether::kGroupTether | tether::kGroupCapsule);
+      arm_colliders_->SetPoses(CalcUrdfLinkPoses(arm_->chain(), arm_links_, arm_->q()));
+      stop_on_arm_contact_ = scene.arm.stop_on_contact;
+    }
   }
   tether_->RefreshKinematics();
 }
 
 World::~World() {
+  arm_colliders_.reset();
   tether_.reset();  // removes itself from the Bullet world first
   for (auto& obj : bt_->statics) bt_->world->removeCollisionObject(obj.get());
 }
@@ -252,6 +266,8 @@ void World::ApplyMagneticWrench(StepResult* result) {
 StepResult World::Step() {
   StepResult result;
   if (arm_) arm_->ServoStep(q_target_, dt_);
+  // the arm's colliders where the servo put it: this step's collision detection sees them there
+  if (arm_colliders_) arm_colliders_->SetPoses(CalcUrdfLinkPoses(arm_->chain(), arm_links_, arm_->q()));
   ApplyMagneticWrench(&result);
   if (!result.ok()) return result;
   tether_->springs()->ApplyExplicitTorques();
@@ -260,7 +276,46 @@ StepResult World::Step() {
   time_ = steps_ * dt_;
   tether_->RefreshKinematics();
   CheckState(&result);
+  if (result.ok()) CheckArmContacts(&result);
   return result;
+}
+
+std::string World::BodyName(const btCollisionObject* object) const {
+  for (std::size_t i = 0; i < bt_->statics.size(); ++i) {
+    if (bt_->statics[i].get() == object) return static_names_[i];
+  }
+  if (const auto* collider = btMultiBodyLinkCollider::upcast(object)) {
+    if (collider->m_multiBody == tether_->multibody()) {
+      const int link = collider->m_link;
+      if (link == tether_->capsule_link()) return "capsule";
+      return "tether link " + std::to_string(tether_->anchor_fixed() ? link : link + 1);
+    }
+  }
+  return "another body";
+}
+
+void World::CheckArmContacts(StepResult* result) {
+  if (!arm_colliders_) return;
+  const std::vector<ArmContact> contacts = arm_colliders_->Contacts();
+  if (contacts.empty()) return;
+  const ArmContact* deepest = &contacts.front();
+  for (const ArmContact& c : contacts) {
+    if (c.depth > deepest->depth) deepest = &c;
+  }
+  char depth_mm[32];
+  std::snprintf(depth_mm, sizeof depth_mm, "%.3g", 1e3 * deepest->depth);
+  char t[32];
+  std::snprintf(t, sizeof t, "%.3f", time_);
+  const std::string what = "link '" + deepest->link + "' touched '" + BodyName(deepest->other) +
+                           "' at t = " + t + " s, depth " + depth_mm + " mm";
+  ++arm_contacts_.steps;
+  if (arm_contacts_.first.empty()) arm_contacts_.first = what;
+  arm_contacts_.max_depth = std::max(arm_contacts_.max_depth, deepest->depth);
+  if (stop_on_arm_contact_) {
+    result->status = StepStatus::kArmContact;
+    result->message = "step " + std::to_string(steps_) + ": " + what +
+                      " (arm.on_contact: stop; report goes on and counts the contacts)";
+  }
 }
 
 void World::CheckState(StepResult* result) const {

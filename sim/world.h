@@ -23,7 +23,9 @@
 #include <Eigen/Geometry>
 
 #include "magnetics/wrench.h"
+#include "scene/urdf_chain_loader.h"
 #include "sim/arm_body.h"
+#include "sim/arm_colliders.h"
 #include "scene/scene.h"
 #include "tether/tether_builder.h"
 
@@ -47,12 +49,20 @@ struct WorldOptions {
   double contact_threshold = 1e-3;    // m: see TetherBuildOptions
 };
 
-enum class StepStatus { kOk, kNonFinite, kBlowUp, kOutOfWorld, kBadMagnetInput };
+enum class StepStatus { kOk, kNonFinite, kBlowUp, kOutOfWorld, kBadMagnetInput, kArmContact };
 
 struct StepResult {
   StepStatus status = StepStatus::kOk;
   std::string message;  // empty when kOk, else names the step and the body
   bool ok() const { return status == StepStatus::kOk; }
+};
+
+// What the arm's colliders touched over the run (arm.on_contact: report; with stop, the run ends at
+// the first).
+struct ArmContactReport {
+  std::int64_t steps = 0;  // steps in which some link or the EPM penetrated something
+  std::string first;       // the first: "link 'epm' touched 'plate' at t = 9.132 s, depth 0.41 mm"
+  double max_depth = 0;    // m, the deepest penetration
 };
 
 struct TetherEnergy {
@@ -104,6 +114,8 @@ class World {
   // Deepest penetration of the tether or capsule into any barrier in the last step's contacts, m
   // (0 when nothing penetrates).
   double MaxBarrierPenetration() const;
+  // Contacts of the arm's links and the EPM found so far (sim/arm_colliders.h).
+  const ArmContactReport& arm_contacts() const { return arm_contacts_; }
   // FNV-1a over the bit patterns of every coordinate and rate (tether, capsule, arm) and the time.
   std::uint64_t StateHash() const;
 
@@ -113,6 +125,8 @@ class World {
 
  private:
   void ApplyMagneticWrench(StepResult* result);
+  void CheckArmContacts(StepResult* result);
+  std::string BodyName(const btCollisionObject* object) const;
   void CheckState(StepResult* result) const;
   Eigen::Vector3d ContactForceOn(const btCollisionObject* body_filter, bool barriers_only) const;
 
@@ -120,6 +134,11 @@ class World {
   std::unique_ptr<Bullet> bt_;
   std::unique_ptr<tether::TetherBody> tether_;
   std::unique_ptr<ArmBody> arm_;
+  std::vector<UrdfLink> arm_links_;             // the URDF's links, posed by CalcUrdfLinkPoses
+  std::unique_ptr<ArmColliders> arm_colliders_;
+  bool stop_on_arm_contact_ = true;
+  ArmContactReport arm_contacts_;
+  std::vector<std::string> static_names_;       // per bt_->statics
   Eigen::VectorXd q_target_;
   Eigen::Isometry3d X_WE_fixed_;
   magnetics::MagnetPair magnets_;

@@ -1,0 +1,106 @@
+// The arm's links and the EPM are bodies of the collision world (sim/arm_colliders.h): lowered
+// onto the plate, the EPM is found at the step it reaches it, neither before nor a step late, and
+// the run stops with a status that names the link, the body, the time and the depth; with
+// arm.on_contact: report it goes on and counts the steps.
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "scene/scene_chain.h"
+#include "scene/scene_loader.h"
+#include "sim/run_open_loop.h"
+#include "sim/world.h"
+
+namespace capsim::sim {
+namespace {
+
+using ::testing::HasSubstr;
+
+constexpr double kPlateTop = 0.035;  // scenes/drag.yaml: plate centre 0.0325, 5 mm thick
+
+// The drag scene with the EPM driven straight down onto the plate over 4 s (about 9 mm/s), to 2-3 mm
+// into it, 20 cm beside the capsule (whose magnet it would otherwise pull through the plate).
+Scene LoweringScene(const std::string& on_contact) {
+  return LoadScene(std::string(CAPSIM_SOURCE_DIR) + "/scenes/drag.yaml",
+                   {"script={waypoints: [{t: 0, epm_position: [0.4, 0, 0.12]}, "
+                    "{t: 4, epm_position: [0.4, 0, 0.083]}]}",
+                    "run.duration=4", "arm.on_contact=" + on_contact});
+}
+
+// Lowest point of the EPM cylinder (radius R, length L, axis Ez of X_WE) above the plate, m.
+double EpmGap(const Scene& scene, const Eigen::Isometry3d& X_WE) {
+  const double a_z = std::abs(X_WE.linear()(2, 2));
+  const double lowest = X_WE.translation().z() - 0.5 * scene.epm.length * a_z -
+                        scene.epm.radius * std::sqrt(std::max(0.0, 1 - a_z * a_z));
+  return lowest - kPlateTop;
+}
+
+TEST(ArmContact, TheEpmLoweredOntoThePlateStopsTheRunAtTheStepOfContact) {
+  const Scene scene = LoweringScene("stop");
+  ArmModel arm;
+  arm.chain = LoadSceneChain(scene);
+  World world(scene, &arm);
+  const ScriptHook script(scene, arm.chain);
+  double gap_before = HUGE_VAL;
+  StepResult r;
+  while (world.time() < scene.run.duration) {
+    gap_before = EpmGap(scene, world.X_WE());
+    world.SetJointTargets(script(world.time() + world.dt()));
+    r = world.Step();
+    if (!r.ok()) break;
+  }
+  ASSERT_EQ(r.status, StepStatus::kArmContact) << r.message;
+  EXPECT_THAT(r.message, HasSubstr("link 'epm' touched 'plate' at t = "));
+  EXPECT_THAT(r.message, HasSubstr("mm"));
+  const double gap = EpmGap(scene, world.X_WE());
+  // Found when the faceted hull, grown by the margin, reaches the plate: the true cylinder is then
+  // within the margin of the plate (its facets sit up to 0.19 mm inside it), and was not at the
+  // step before. One step moves the EPM down by ~0.02 mm: an error of a step or of a millimetre
+  // fails these bounds.
+  EXPECT_LT(gap, ArmColliders::kMargin + 1e-6) << "found late: the EPM was already " << -gap << " m in";
+  EXPECT_GT(gap_before, ArmColliders::kMargin - 0.2e-3 - 1e-6) << "not found the step before";
+  EXPECT_GT(world.time(), 1.0);  // it had 3.4 cm to go
+}
+
+TEST(ArmContact, ReportGoesOnAndCountsTheSteps) {
+  const Scene scene = LoweringScene("report");
+  ArmModel arm;
+  arm.chain = LoadSceneChain(scene);
+  World world(scene, &arm);
+  const ScriptHook script(scene, arm.chain);
+  std::int64_t in_contact = 0;
+  while (world.time() < scene.run.duration - 1e-9) {
+    world.SetJointTargets(script(world.time() + world.dt()));
+    const StepResult r = world.Step();
+    ASSERT_TRUE(r.ok()) << r.message;
+    in_contact += EpmGap(scene, world.X_WE()) < 0 ? 1 : 0;
+  }
+  const ArmContactReport& report = world.arm_contacts();
+  EXPECT_THAT(report.first, HasSubstr("link 'epm' touched 'plate'"));
+  // every step the cylinder is below the plate top is counted (and a few in the margin above it)
+  EXPECT_GE(report.steps, in_contact);
+  EXPECT_LE(report.steps, in_contact + 10);
+  // the deepest is where it ends
+  EXPECT_NEAR(report.max_depth, -EpmGap(scene, world.X_WE()), 1e-3);
+}
+
+TEST(ArmContact, ClearOfEverythingNothingIsFound) {
+  const Scene scene = LoadScene(std::string(CAPSIM_SOURCE_DIR) + "/scenes/drag.yaml",
+                                {"run.duration=1"});
+  ArmModel arm;
+  arm.chain = LoadSceneChain(scene);
+  World world(scene, &arm);
+  const ScriptHook script(scene, arm.chain);
+  while (world.time() < scene.run.duration) {
+    world.SetJointTargets(script(world.time() + world.dt()));
+    ASSERT_TRUE(world.Step().ok());
+  }
+  EXPECT_EQ(world.arm_contacts().steps, 0);
+}
+
+}  // namespace
+}  // namespace capsim::sim

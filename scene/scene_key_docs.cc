@@ -106,7 +106,7 @@ const std::vector<SceneKeyDoc>& SceneKeyDocs() {
       {"control.min_coupling_force", "N",
        "Predicted magnetic force below which the coupling counts as lost and the arm holds (status weak-coupling)."},
       {"control.min_epm_height", "m",
-       "Lowest allowed world z of the EPM centre (the arm has no colliders): a step that would go lower is changed to land on this height.",
+       "Lowest allowed world z of the EPM centre (a contact of the EPM with the plate would stop the run: arm.on_contact): a step that would go lower is changed to land on this height.",
        "none (no limit)"},
       {"control.model", "-",
        "The controller's wrench model and Jacobian J_F: dipole or exact-point (exact has no Jacobian).",
@@ -141,7 +141,7 @@ const std::vector<SceneKeyDoc>& SceneKeyDocs() {
        "Regression bounds on summary.json values, checked by `capsim run` on the (pooled) summary: each failed bound is named and the run exits 1.",
        "none"},
       {"expect.<summary key>", "-",
-       "A bound {min, max} (one or both) on one summary key: lateral_deviation_mean_mm, lateral_deviation_std_mm, lateral_deviation_max_mm, heading_error_mean_rad, heading_error_std_rad, heading_error_max_rad, max_magnetic_force_N, max_barrier_contact_force_N, simulated_time_s, wall_time_s, real_time_factor, estimate_position_error_mean_mm, estimate_position_error_std_mm, estimate_position_error_max_mm, estimate_heading_error_mean_rad, estimate_heading_error_std_rad, estimate_heading_error_max_rad, estimate_rejected_ticks."},
+       "A bound {min, max} (one or both) on one summary key: lateral_deviation_mean_mm, lateral_deviation_std_mm, lateral_deviation_max_mm, heading_error_mean_rad, heading_error_std_rad, heading_error_max_rad, max_magnetic_force_N, max_barrier_contact_force_N, simulated_time_s, wall_time_s, real_time_factor, estimate_position_error_mean_mm, estimate_position_error_std_mm, estimate_position_error_max_mm, estimate_heading_error_mean_rad, estimate_heading_error_std_rad, estimate_heading_error_max_rad, estimate_rejected_ticks, arm_contact_steps, arm_contact_max_depth_mm."},
       {"expect.<summary key>.max", "as the key", "Largest value the summary key may take; in the unit its name ends with (mm, rad, N, s).", "none"},
       {"expect.<summary key>.min", "as the key", "Smallest value the summary key may take; at most the max when both are given.", "none"},
       // floor

@@ -22,6 +22,7 @@
 namespace {
 
 using namespace capsim::tether;
+using capsim::Skew;  // common/skew.h
 
 struct BentTether {
   btDefaultCollisionConfiguration config;

@@ -9,12 +9,6 @@
 
 namespace capsim::controller {
 
-Eigen::Matrix3d Skew(const Eigen::Vector3d& a) {
-  Eigen::Matrix3d S;
-  S << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
-  return S;
-}
-
 void CalcActuatorJacobian(const Eigen::Ref<const Eigen::MatrixXd>& J_R,
                           const Eigen::Vector3d& ma_hat, Eigen::Ref<Eigen::MatrixXd> J_A) {
   J_A.topRows<3>() = J_R.topRows<3>();

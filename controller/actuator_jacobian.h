@@ -8,6 +8,7 @@
 // Pure functions on caller-owned storage: no allocation, no throw; sizes are the caller's contract.
 #include <Eigen/Core>
 
+#include "common/skew.h"
 #include "magnetics/wrench.h"
 
 namespace capsim::controller {
@@ -21,8 +22,7 @@ using TaskJacobian = Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::ColMajor, 6
 using JointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxDof, 1>;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 
-// S(a) b = a x b (eq. 17).
-Eigen::Matrix3d Skew(const Eigen::Vector3d& a);
+// S(a) b = a x b (eq. 17): Skew, common/skew.h.
 
 // J_A from J_R (6 x n, rows [v; omega]) and the EPM magnetization direction ma_hat (unit, W).
 // J_A has rank <= 5: spinning the EPM about ma_hat changes neither p_a nor ma_hat.

@@ -15,7 +15,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "magnetics/wrench_math.h"
+#include "common/skew.h"
 
 namespace capsim::magnetics {
 namespace {

@@ -27,7 +27,7 @@
 
 #include "magnetics/cylinder_field.h"
 #include "magnetics/wrench_epm_field.h"
-#include "magnetics/wrench_math.h"
+#include "common/skew.h"
 
 namespace capsim::magnetics {
 

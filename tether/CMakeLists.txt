@@ -1,1 +1,1 @@
-capsim_add_library(tether ${CMAKE_CURRENT_SOURCE_DIR} PkgConfig::BULLET Eigen3::Eigen)
+capsim_add_library(tether ${CMAKE_CURRENT_SOURCE_DIR} capsim::common PkgConfig::BULLET Eigen3::Eigen)

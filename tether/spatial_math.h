@@ -4,14 +4,9 @@
 #include <Eigen/Core>
 #include <bullet/LinearMath/btTransform.h>
 
-namespace capsim::tether {
+#include "common/skew.h"  // [v]x: Skew(v) w = v x w
 
-// [v]x: Skew(v) w = v x w.
-inline Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
+namespace capsim::tether {
 
 inline Eigen::Vector3d ToEigenVector(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
 

@@ -6,7 +6,7 @@
 
 #include "magnetics/dipole_wrench.h"
 #include "magnetics/wrench.h"
-#include "magnetics/wrench_math.h"
+#include "common/skew.h"
 #include "tests/magnetics/wrench_test_util.h"
 
 namespace capsim::magnetics {

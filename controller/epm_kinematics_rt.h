@@ -1,8 +1,8 @@
 #pragma once
-// Allocation-free EPM pose and geometric Jacobian for the real-time loop. controller/kinematic_chain.h
-// returns its Jacobian as a new Eigen::MatrixXd (one heap allocation per call); this computes the
-// same quantities (same formulas: Siciliano et al. eq. 3.30) into caller storage. Cross-checked
-// against CalcEpmPose/CalcEpmJacobian in tests/controller/actuator_jacobian_test.cc.
+// Allocation-free EPM pose and geometric Jacobian for the real-time loop (Siciliano et al. eq.
+// 3.30), into caller storage. controller/kinematic_chain.h's CalcEpmJacobian is this with a newly
+// allocated result; the pose is cross-checked against CalcEpmPose in
+// tests/controller/actuator_jacobian_test.cc.
 #include <Eigen/Geometry>
 
 #include "controller/kinematic_chain.h"

@@ -12,6 +12,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "controller/epm_kinematics_rt.h"
+
 namespace capsim::controller {
 namespace {
 
@@ -61,26 +63,13 @@ Eigen::Isometry3d CalcEpmPose(const KinematicChain& chain, const Eigen::VectorXd
   return CalcLastLinkPose(chain, q) * chain.X_LnT * chain.X_TE;
 }
 
+// The real-time loop's allocation-free form computes it (epm_kinematics_rt.cc); this one only
+// allocates the result.
 Eigen::MatrixXd CalcEpmJacobian(const KinematicChain& chain, const Eigen::VectorXd& q) {
   DemandSize(chain, q, "CalcEpmJacobian");
-  const int n = chain.dof();
-  Eigen::MatrixXd J(6, n);
-  // first pass: each joint's world axis (rows 3..5, final) and origin (rows 0..2, temporarily)
-  Eigen::Isometry3d X_WP = chain.X_WA;
-  for (int i = 0; i < n; ++i) {
-    const RevoluteJoint& joint = chain.joints[i];
-    const Eigen::Isometry3d X_WJ = X_WP * joint.X_PJ;
-    J.block<3, 1>(3, i) = X_WJ.linear() * joint.axis_J;
-    J.block<3, 1>(0, i) = X_WJ.translation();
-    X_WP = X_WJ;
-    X_WP.rotate(Eigen::AngleAxisd(q[i], joint.axis_J));
-  }
-  const Eigen::Vector3d p_WEo = (X_WP * chain.X_LnT * chain.X_TE).translation();
-  // second pass: v = z_k x (p_Eo - p_k)
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d p_JkEo_W = p_WEo - J.block<3, 1>(0, i);
-    J.block<3, 1>(0, i) = J.block<3, 1>(3, i).cross(p_JkEo_W);
-  }
+  Eigen::MatrixXd J(6, chain.dof());
+  Eigen::Isometry3d X_WE;
+  CalcEpmPoseAndJacobianInPlace(chain, q, &X_WE, J);
   return J;
 }
 

@@ -143,8 +143,9 @@ TEST(CapsuleMotionWrenchRate, MatchesCentralDifferenceOfMovingCapsule) {
   }
 }
 
-// The in-place Jacobian repeats kinematic_chain.cc's arithmetic; they agree to roundoff (1e-14 for
-// entries ~1, the order of a few hundred flops at eps).
+// CalcEpmJacobian is the in-place form with an allocated result: equal exactly. The pose is
+// CalcEpmPose's product grouped another way: equal to roundoff (1e-14 for entries ~1, the order of
+// a few hundred flops at eps).
 TEST(EpmKinematicsRt, MatchesKinematicChainPoseAndJacobian) {
   KinematicChain chain = test::MakeTestArm();
   chain.X_WA.translation() = Eigen::Vector3d(0.1, -0.2, 0.3);
@@ -159,7 +160,7 @@ TEST(EpmKinematicsRt, MatchesKinematicChainPoseAndJacobian) {
     Eigen::MatrixXd J_R(6, 6);
     CalcEpmPoseAndJacobianInPlace(chain, q, &X_WE, J_R);
     EXPECT_LT((X_WE.matrix() - CalcEpmPose(chain, q).matrix()).cwiseAbs().maxCoeff(), 1e-14);
-    EXPECT_LT((J_R - CalcEpmJacobian(chain, q)).cwiseAbs().maxCoeff(), 1e-14);
+    EXPECT_EQ((J_R - CalcEpmJacobian(chain, q)).cwiseAbs().maxCoeff(), 0.0);
   }
 }
 

@@ -96,13 +96,12 @@ struct PhysicsSpec {
   double dt = 1e-3;                 // fixed step, s
   Eigen::Vector3d gravity{0, 0, -9.81};  // m/s^2
   int solver_iterations = 50;
-  // How the tether links and the capsule touch the floor and barriers. bullet (default): Bullet's
-  // multibody contact rows, O(links^2) per step. soft: compliant contacts solved with the implicit
-  // joint springs in one O(links) pass (tether/soft_contacts.h), 9-17x faster per step at 20-40
-  // links (the line and sine scenes use it); a pill-shaped capsule dragged along a plate rolls
-  // back against the pull with it, and tethers with little joint damping (1e-5) blow up after
-  // falling onto the floor. Key `contact: bullet | soft`.
-  bool soft_contact = false;
+  // How the tether links and the capsule touch the floor and barriers. soft (default): compliant
+  // contacts solved with the implicit joint springs in one O(links) pass (tether/soft_contacts.h),
+  // about 20-40x faster per step than the rows at 20-40 links. bullet: Bullet's multibody contact
+  // rows, O(links^2) per step, kept for comparison (and for rolling resistance, which the soft
+  // contacts do not model). Key `contact: soft | bullet`.
+  bool soft_contact = true;
   // soft contacts: articulated solves per step for the stick/slide iteration (tether/soft_contacts.h).
   // 1: friction lagged by one step, no re-solve (the sine's lateral error within 0.3 % of 4 passes,
   // at 1 solve per step instead of 2.7). Key `friction_passes`, 1..kMaxFrictionPasses.

@@ -209,8 +209,8 @@ const std::vector<SceneKeyDoc>& SceneKeyDocs() {
       // physics
       {"physics", "-", "The physics step, gravity and the contact model."},
       {"physics.contact", "-",
-       "How the tether links and the capsule touch the floor and barriers: bullet (Bullet's multibody contact rows, O(links^2) per step) or soft (compliant contacts solved with the tether's implicit springs in one O(links) pass; the shipped scenes use it).",
-       "bullet"},
+       "How the tether links and the capsule touch the floor and barriers: soft (compliant contacts solved with the tether's implicit springs in one O(links) pass) or bullet (Bullet's multibody contact rows, O(links^2) per step, kept for comparison and for capsule.rolling_friction).",
+       "soft"},
       {"physics.dt", "s",
        "Fixed physics step; control.rate, run.log_rate and the sensor rates must each have a period of a whole number of steps."},
       {"physics.friction_passes", "-",

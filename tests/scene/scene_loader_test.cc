@@ -436,7 +436,7 @@ TEST(SceneLoader, RejectsRatesThatAreNotAWholeNumberOfSteps) {
 TEST(SceneLoader, RejectsFrictionPassesWithBulletContacts) {
   const std::string sine = SourcePath("scenes/sine.yaml");
   EXPECT_NO_THROW(LoadScene(sine, {"physics.friction_passes=4"}));
-  EXPECT_THAT(LoadError(MinimalArm(), {"physics.friction_passes=2"}),
+  EXPECT_THAT(LoadError(MinimalArm(), {"physics.contact=bullet", "physics.friction_passes=2"}),
               ContainsRegex("physics\\.friction_passes: expected only with contact: soft"));
   EXPECT_THAT(LoadError(MinimalArm(), {"physics.contact=soft", "physics.friction_passes=17"}),
               ContainsRegex("physics\\.friction_passes: expected an integer in \\[1, 16\\], got 17"));

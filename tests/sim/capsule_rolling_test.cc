@@ -24,6 +24,7 @@ Scene PressedUnderEpm(double rolling_friction) {
   Scene s = test_scenes::PressedCapsuleScene();
   s.capsule.end_radius = 0.002;
   s.capsule.rolling_friction = rolling_friction;
+  s.physics.soft_contact = false;  // rolling resistance is a property of Bullet's contact rows
   return s;
 }
 

@@ -15,7 +15,8 @@
 
 #include "tether/articulated_solve.h"
 #include "tether/soft_contacts.h"
-#include "tether/spatial_math.h"
+#include "common/skew.h"
+#include "tether/bullet_convert.h"
 #include "tether/tether_builder.h"
 #include "tether/tether_world.h"
 

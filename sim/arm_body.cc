@@ -9,7 +9,7 @@
 
 #include <algorithm>
 
-#include "sim/bullet_convert.h"
+#include "tether/bullet_convert.h"
 
 namespace capsim::sim {
 

@@ -12,7 +12,7 @@
 #include <bullet/BulletCollision/CollisionShapes/btSphereShape.h>
 
 #include "mesh/mesh_file.h"
-#include "sim/bullet_convert.h"
+#include "tether/bullet_convert.h"
 
 namespace capsim::sim {
 namespace {

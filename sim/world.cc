@@ -20,7 +20,7 @@
 #include <bullet/BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 #include <bullet/BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 
-#include "sim/bullet_convert.h"
+#include "tether/bullet_convert.h"
 #include "scene/scene_error.h"
 
 namespace capsim::sim {

@@ -23,7 +23,8 @@
 // The shift of an inertia by X = [1 0; -[r]x 1] is done in 3x3 blocks: with I = [A B; B^T C],
 //   X^T I X = [A - B [r]x + [r]x B^T - [r]x C [r]x, B + [r]x C; ., C],  X^T p = (p_r + r x p_t, p_t).
 #include "tether/articulated_solve.h"
-#include "tether/spatial_math.h"
+#include "common/skew.h"
+#include "tether/bullet_convert.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>  // cross
@@ -68,11 +69,11 @@ Vec6 ShiftedForce(const Vec6& p, const Eigen::Vector3d& r) {
 // setupSpherical: the child's unit axes, bottom = top x d); other layouts take the general path.
 bool PivotLayout(const btMultibodyLink& link, Eigen::Matrix3d* axes, Eigen::Vector3d* d_local) {
   if (link.m_dofCount != 3 || link.m_jointType != btMultibodyLink::eSpherical) return false;
-  *d_local = ToEigenVector(link.m_dVector);  // pivot -> COM, child frame
+  *d_local = ToEigen(link.m_dVector);  // pivot -> COM, child frame
   bool bottoms_match = true;
   for (int k = 0; k < 3; ++k) {
-    axes->col(k) = ToEigenVector(link.m_axes[k].m_topVec);
-    bottoms_match = bottoms_match && (ToEigenVector(link.m_axes[k].m_bottomVec) - axes->col(k).cross(*d_local)).norm() <=
+    axes->col(k) = ToEigen(link.m_axes[k].m_topVec);
+    bottoms_match = bottoms_match && (ToEigen(link.m_axes[k].m_bottomVec) - axes->col(k).cross(*d_local)).norm() <=
                                          1e-12 * (1 + d_local->norm());
   }
   return bottoms_match && (axes->transpose() * *axes - Eigen::Matrix3d::Identity()).norm() <= 1e-12;
@@ -154,26 +155,26 @@ void ArticulatedSolver::Prepare(const btMultiBody& body, const std::vector<Eigen
 
   // base: inertia about its COM in world axes
   const btTransform X_WB = body.getBaseWorldTransform();
-  const Eigen::Vector3d p_base = ToEigenVector(X_WB.getOrigin());
+  const Eigen::Vector3d p_base = ToEigen(X_WB.getOrigin());
   {
     const Eigen::Matrix3d R = ToEigenRotation(X_WB);
     base_.I.setZero();
-    base_.I.topLeftCorner<3, 3>() = R * ToEigenVector(body.getBaseInertia()).asDiagonal() * R.transpose();
+    base_.I.topLeftCorner<3, 3>() = R * ToEigen(body.getBaseInertia()).asDiagonal() * R.transpose();
     base_.I.bottomRightCorner<3, 3>() = body.getBaseMass() * Eigen::Matrix3d::Identity();
   }
   for (int i = 0; i < n; ++i) {
     const btMultibodyLink& link = body.getLink(i);
     LinkScratch& s = links_[i];
     const Eigen::Matrix3d R = ToEigenRotation(link.m_cachedWorldTransform);
-    const Eigen::Vector3d p = ToEigenVector(link.m_cachedWorldTransform.getOrigin());
+    const Eigen::Vector3d p = ToEigen(link.m_cachedWorldTransform.getOrigin());
     const Eigen::Vector3d p_parent =
-        link.m_parent < 0 ? p_base : ToEigenVector(body.getLink(link.m_parent).m_cachedWorldTransform.getOrigin());
+        link.m_parent < 0 ? p_base : ToEigen(body.getLink(link.m_parent).m_cachedWorldTransform.getOrigin());
     s.parent = link.m_parent;
     s.dofs = link.m_dofCount;
     s.dof_offset = 6 + link.m_dofOffset;
     s.r = p - p_parent;
     s.I.setZero();
-    s.I.topLeftCorner<3, 3>() = R * ToEigenVector(link.m_inertiaLocal).asDiagonal() * R.transpose();
+    s.I.topLeftCorner<3, 3>() = R * ToEigen(link.m_inertiaLocal).asDiagonal() * R.transpose();
     s.I.bottomRightCorner<3, 3>() = link.m_mass * Eigen::Matrix3d::Identity();
     s.pivot = layout_[i].pivot;
     if (s.pivot) {
@@ -186,8 +187,8 @@ void ArticulatedSolver::Prepare(const btMultiBody& body, const std::vector<Eigen
     } else {
       s.S.setZero();
       for (int k = 0; k < s.dofs; ++k) {
-        s.S.col(k).head<3>() = R * ToEigenVector(link.m_axes[k].m_topVec);
-        s.S.col(k).tail<3>() = R * ToEigenVector(link.m_axes[k].m_bottomVec);
+        s.S.col(k).head<3>() = R * ToEigen(link.m_axes[k].m_topVec);
+        s.S.col(k).tail<3>() = R * ToEigen(link.m_axes[k].m_bottomVec);
       }
       s.armature = has_armature ? armature[i] : Eigen::Matrix3d::Zero();
     }

@@ -1,6 +1,7 @@
 // Elastic spherical joints: implicit soft rows or explicit torques. Derivation in joint_springs.h.
 #include "tether/joint_springs.h"
-#include "tether/spatial_math.h"
+#include "common/skew.h"
+#include "tether/bullet_convert.h"
 
 #include <cmath>
 #include <limits>
@@ -124,9 +125,9 @@ void JointSprings::SolveStep(double h, bool whole) {
       for (int k = 0; k < m_bodyA->getLink(i).m_dofCount; ++k) tau_[offset + k] += h * t[k];
     }
     wrenches_.resize(n + 1);
-    wrenches_[0] << ToEigenVector(m_bodyA->getBaseTorque()), ToEigenVector(m_bodyA->getBaseForce());
+    wrenches_[0] << ToEigen(m_bodyA->getBaseTorque()), ToEigen(m_bodyA->getBaseForce());
     for (int i = 0; i < n; ++i)
-      wrenches_[i + 1] << ToEigenVector(m_bodyA->getLinkTorque(i)), ToEigenVector(m_bodyA->getLinkForce(i));
+      wrenches_[i + 1] << ToEigen(m_bodyA->getLinkTorque(i)), ToEigen(m_bodyA->getLinkForce(i));
     motion.wrenches = &wrenches_;
     motion.h = h;
   }
@@ -151,7 +152,7 @@ void JointSprings::SolveStep(double h, bool whole) {
         const bool base = b == 0;
         if (base && m_bodyA->hasFixedBase()) continue;
         const double mass = base ? m_bodyA->getBaseMass() : m_bodyA->getLinkMass(b - 1);
-        const Eigen::Vector3d I = ToEigenVector(base ? m_bodyA->getBaseInertia() : m_bodyA->getLinkInertia(b - 1));
+        const Eigen::Vector3d I = ToEigen(base ? m_bodyA->getBaseInertia() : m_bodyA->getLinkInertia(b - 1));
         if (!(mass > 0) || !(I.minCoeff() > 0)) continue;
         const Eigen::Matrix3d R = ToEigenRotation(base ? m_bodyA->getBaseWorldTransform()
                                                        : m_bodyA->getLink(b - 1).m_cachedWorldTransform);

@@ -1,6 +1,7 @@
 // Soft tether contacts solved in the backward-Euler articulated pass (model in soft_contacts.h).
 #include "tether/soft_contacts.h"
-#include "tether/spatial_math.h"
+#include "common/skew.h"
+#include "tether/bullet_convert.h"
 
 #include <algorithm>
 #include <cmath>
@@ -59,8 +60,8 @@ void BodyVelocities(const btMultiBody& body, std::vector<Eigen::Matrix<double, 6
   for (int i = 0; i <= n; ++i) {
     const btTransform& T = i == 0 ? body.getBaseWorldTransform() : body.getLink(i - 1).m_cachedWorldTransform;
     const Eigen::Matrix3d R = ToEigenRotation(T);
-    (*out)[i].head<3>() = R * ToEigenVector(omega[i]);
-    (*out)[i].tail<3>() = R * ToEigenVector(vel[i]);
+    (*out)[i].head<3>() = R * ToEigen(omega[i]);
+    (*out)[i].tail<3>() = R * ToEigen(vel[i]);
   }
 }
 
@@ -158,7 +159,7 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
     const btTransform& T = link < 0 ? body.getBaseWorldTransform() : body.getLink(link).m_cachedWorldTransform;
     Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
     X_WB.linear() = ToEigenRotation(T);
-    X_WB.translation() = ToEigenVector(T.getOrigin());
+    X_WB.translation() = ToEigen(T.getOrigin());
     const Eigen::Vector3d w_W = velocities_[link + 1].head<3>();
     const Eigen::Vector3d v_W = velocities_[link + 1].tail<3>();
     // the speeds that find speculative contacts: at the end of the unconstrained step

@@ -7,15 +7,10 @@
 #include <bullet/BulletCollision/CollisionShapes/btCapsuleShape.h>
 #include <bullet/BulletCollision/CollisionShapes/btCylinderShape.h>
 
+#include "tether/bullet_convert.h"
+
 namespace capsim::tether {
 namespace {
-
-btVector3 ToBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
-Eigen::Vector3d ToEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
-btQuaternion ToBtQuat(const Eigen::Matrix3d& R) {
-  const Eigen::Quaterniond q(R);
-  return btQuaternion(q.x(), q.y(), q.z(), q.w());
-}
 
 // R_KC: capsule frame in the last tether link frame at rest (Cz = Kx, Cy = Ky).
 Eigen::Matrix3d RestRotationLinkToCapsule() {
@@ -64,7 +59,7 @@ Eigen::Isometry3d TetherBody::LinkPose(int link) const {
                                  : body_->getLink(link).m_cachedWorldTransform;
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   const btQuaternion q = T.getRotation();
-  X.linear() = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()).toRotationMatrix();
+  X.linear() = ToEigen(q).toRotationMatrix();
   X.translation() = ToEigen(T.getOrigin());
   return X;
 }
@@ -156,16 +151,16 @@ std::unique_ptr<TetherBody> BuildTether(const TetherParams& params, const Capsul
 
   const int tether_in_links = options.anchor_fixed ? N : N - 1;
   const int num_links = tether_in_links + (capsule ? 1 : 0);
-  const btVector3 link_inertia = ToBt(d.link_inertia);
+  const btVector3 link_inertia = ToBullet(d.link_inertia);
   if (options.anchor_fixed) {
     t->body_ = std::make_unique<btMultiBody>(num_links, 0.0, btVector3(0, 0, 0), true, false);
-    t->body_->setBasePos(ToBt(X_WR.translation()));
+    t->body_->setBasePos(ToBullet(Eigen::Vector3d(X_WR.translation())));
   } else {
     t->body_ = std::make_unique<btMultiBody>(num_links, d.link_mass, link_inertia, false, false);
-    t->body_->setBasePos(ToBt(X_WR.translation() + 0.5 * l * x_R));
+    t->body_->setBasePos(ToBullet(Eigen::Vector3d(X_WR.translation() + 0.5 * l * x_R)));
   }
   btMultiBody* mb = t->body_.get();
-  mb->setWorldToBaseRot(ToBtQuat(X_WR.linear()).inverse());  // m_baseQuat is world -> base
+  mb->setWorldToBaseRot(ToBaseQuat(X_WR.linear()));  // m_baseQuat is world -> base
 
   std::vector<ElasticJoint> elastic;
   const btQuaternion identity(0, 0, 0, 1);
@@ -189,8 +184,9 @@ std::unique_ptr<TetherBody> BuildTether(const TetherParams& params, const Capsul
                                     : capsule->inertia;
     // rotParentToThis rotates parent-frame vectors into the child frame at q = 0: R_CK.
     const Eigen::Matrix3d R_KC_rest = RestRotationLinkToCapsule();
-    mb->setupSpherical(t->capsule_link_, capsule->mass, ToBt(I_C), t->capsule_link_ - 1,
-                       ToBtQuat(R_KC_rest.transpose()), btVector3(0.5 * l, 0, 0),
+    const Eigen::Matrix3d R_CK_rest = R_KC_rest.transpose();
+    mb->setupSpherical(t->capsule_link_, capsule->mass, ToBullet(I_C), t->capsule_link_ - 1,
+                       ToBullet(Eigen::Quaterniond(R_CK_rest)), btVector3(0.5 * l, 0, 0),
                        btVector3(0, 0, 0.5 * capsule->length), true);
     // the tether axis is Cz in the capsule frame: torsion about z, bending about x and y.
     elastic.push_back({t->capsule_link_,

@@ -12,7 +12,8 @@
 
 #include "tests/tether/bare_world.h"
 #include "tether/articulated_solve.h"
-#include "tether/spatial_math.h"
+#include "common/skew.h"
+#include "tether/bullet_convert.h"
 #include "tether/soft_contacts.h"
 #include "tether/tether_builder.h"
 
@@ -261,7 +262,7 @@ TEST_P(ArticulatedSolve, LongLoadedChainMatchesADenseSolve) {
     const btVector3 I = link < 0 ? mb->getBaseInertia() : mb->getLinkInertia(link);
     const double mass = link < 0 ? mb->getBaseMass() : mb->getLinkMass(link);
     Eigen::Matrix<double, 6, 6> inertia = Eigen::Matrix<double, 6, 6>::Zero();
-    inertia.topLeftCorner<3, 3>() = R * ToEigenVector(I).asDiagonal() * R.transpose();
+    inertia.topLeftCorner<3, 3>() = R * ToEigen(I).asDiagonal() * R.transpose();
     inertia.bottomRightCorner<3, 3>() = mass * Eigen::Matrix3d::Identity();
     for (double along : {-0.005, 0.005}) {
       const Eigen::Vector3d r = R.col(0) * along;
@@ -329,8 +330,8 @@ void SetRandomMotion(btMultiBody* mb, const MotionCase& m, unsigned seed, std::v
 // The applied wrenches Bullet holds, per body (index link + 1), (torque, force) about the COM.
 std::vector<Eigen::Matrix<double, 6, 1>> AppliedWrenches(const btMultiBody& mb) {
   std::vector<Eigen::Matrix<double, 6, 1>> w(mb.getNumLinks() + 1);
-  w[0] << ToEigenVector(mb.getBaseTorque()), ToEigenVector(mb.getBaseForce());
-  for (int i = 0; i < mb.getNumLinks(); ++i) w[i + 1] << ToEigenVector(mb.getLinkTorque(i)), ToEigenVector(mb.getLinkForce(i));
+  w[0] << ToEigen(mb.getBaseTorque()), ToEigen(mb.getBaseForce());
+  for (int i = 0; i < mb.getNumLinks(); ++i) w[i + 1] << ToEigen(mb.getLinkTorque(i)), ToEigen(mb.getLinkForce(i));
   return w;
 }
 
@@ -483,8 +484,8 @@ TEST(ArticulatedSolveMotion, AFixedJointEqualsBulletsVelocityUpdate) {
     const double h = 1e-3;
     std::vector<Eigen::Matrix<double, 6, 1>> vel, wr(4);
     BodyVelocities(mb, &vel);
-    wr[0] << ToEigenVector(mb.getBaseTorque()), ToEigenVector(mb.getBaseForce());
-    for (int i = 0; i < 3; ++i) wr[i + 1] << ToEigenVector(mb.getLinkTorque(i)), ToEigenVector(mb.getLinkForce(i));
+    wr[0] << ToEigen(mb.getBaseTorque()), ToEigen(mb.getBaseForce());
+    for (int i = 0; i < 3; ++i) wr[i + 1] << ToEigen(mb.getLinkTorque(i)), ToEigen(mb.getLinkForce(i));
     ArticulatedSolver solver;
     solver.Prepare(mb, {});
     solver.PrepareMotion({&vel, &wr, h});

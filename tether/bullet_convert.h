@@ -1,6 +1,7 @@
 #pragma once
-// The only place Eigen <-> Bullet conversions live. Bullet is built in double precision here
-// (bullet-float64), so every conversion is exact.
+// The only place Eigen <-> Bullet conversions live (in tether/, the lowest library that links
+// Bullet, for it and for sim/). Bullet is built in double precision here (bullet-float64), so every
+// conversion is exact.
 //
 // Frames: Bullet's btTransform of a body is X_WB (body -> world), the same sense as Eigen's
 // Isometry3d X_WB. Its btMultiBody::m_baseQuat is the other way round: it "rotates world points
@@ -10,7 +11,7 @@
 #include <LinearMath/btTransform.h>
 #include <LinearMath/btVector3.h>
 
-namespace capsim::sim {
+namespace capsim {
 
 static_assert(sizeof(btScalar) == sizeof(double), "CapSim needs Bullet built with BT_USE_DOUBLE_PRECISION");
 
@@ -30,6 +31,8 @@ inline Eigen::Matrix3d ToEigen(const btMatrix3x3& R) {
     for (int j = 0; j < 3; ++j) M(i, j) = R[i][j];
   return M;
 }
+// The rotation part of a Bullet transform (frame to world, as Bullet stores it).
+inline Eigen::Matrix3d ToEigenRotation(const btTransform& T) { return ToEigen(T.getBasis()); }
 
 // X_WB (Eigen) <-> btTransform of the same body (same sense).
 inline btTransform ToBullet(const Eigen::Isometry3d& X_WB) {
@@ -52,4 +55,4 @@ inline Eigen::Matrix3d FromBaseQuat(const btQuaternion& quat_BW) {
   return ToEigen(quat_BW.inverse()).toRotationMatrix();
 }
 
-}  // namespace capsim::sim
+}  // namespace capsim

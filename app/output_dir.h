@@ -16,6 +16,10 @@ class OutputDir {
   OutputDir(const OutputDir&) = delete;
   OutputDir& operator=(const OutputDir&) = delete;
 
+  // A run is about to write here: a folder that already holds a run's results (log.csv,
+  // summary.json, run_source.json, trial_<k>/) is refused with InputError, or with `force` those
+  // files and folders alone are removed first (never anything else in the folder).
+  void ClaimForRun(bool force);
   // The run has written its outputs (or its log of a failed run): leave the folder.
   void Keep() { keep_ = true; }
   const std::string& path() const { return path_; }

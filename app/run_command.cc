@@ -27,6 +27,7 @@ struct RunArgs {
   std::string out;
   long long seed = -1;  // < 0: the scene's run.seed
   int trials = 0;  // 0: the scene's run.trials
+  bool force = false;  // --force: replace another run's results in --out
   VideoRequest video;  // --video: render while running (app/video_recorder.h)
 };
 
@@ -50,6 +51,7 @@ void Run(const RunArgs& args) {
   // everything the run would reject, before anything is written
   sim::ValidateRunnable(scene, arm.get());
   OutputDir out(args.out);
+  out.ClaimForRun(args.force);
   std::unique_ptr<VideoRecorder> recorder;
   // checks ffmpeg, the output path, sizes and meshes before the run starts (the video may go into
   // the run's own folder, which exists by now)
@@ -101,6 +103,9 @@ CommandRegistration registration([](CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("run", "Run a scene (closed loop if it has a trajectory, else its script); write DIR/log.csv and DIR/summary.json");
   AddSceneArgs(cmd, &args->scene);
   cmd->add_option("--out", args->out, "output directory")->required();
+  cmd->add_flag("--force", args->force,
+                "replace the results of another run in --out (its log.csv, summary.json, "
+                "run_source.json, trial_<k>/; nothing else)");
   cmd->add_option("--seed", args->seed, "noise seed (default: the scene's run.seed)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--trials", args->trials,

@@ -3,6 +3,7 @@
 // with one line on stderr, nothing on stdout and nothing left on disk. A user's mistake never
 // exits 3 (a defect of CapSim).
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -91,6 +92,27 @@ TEST(ExitCodes, WhatTheWorldRejectsCheckRejectsAndRunLeavesNothing) {
   ExpectRejected({"sweep", SourcePath("scenes/drag.yaml"), "--out", sweep, "--set",
                   "capsule.rolling_friction=0,1e-4"},
                  what, sweep);
+}
+
+// A folder that holds a run's results is not overwritten by accident: exit 2 and nothing changed;
+// with --force the run's own files are replaced and nothing else in the folder is touched.
+TEST(ExitCodes, AnotherRunsResultsAreReplacedOnlyWithForce) {
+  const std::string out = TempPath("claimed");
+  fs::remove_all(out);
+  const std::vector<std::string> run = {"run", SourcePath("scenes/drag.yaml"), "--out", out,
+                                        "--set", "run.duration=0.1"};
+  ASSERT_EQ(RunCapsim(run).exit_code, 0);
+  const std::string first_log = ReadAll(out + "/log.csv");
+  std::ofstream(out + "/notes.txt") << "mine";
+  ExpectRejected(run, "holds the results of another run");
+  EXPECT_EQ(ReadAll(out + "/log.csv"), first_log);
+  const std::vector<std::string> longer = {"run", SourcePath("scenes/drag.yaml"), "--out", out,
+                                           "--set", "run.duration=0.2", "--force"};
+  const RunResult r = RunCapsim(longer);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(ReadAll(out + "/log.csv"), first_log);
+  EXPECT_EQ(ReadAll(out + "/notes.txt"), "mine");
+  fs::remove_all(out);
 }
 
 TEST(ExitCodes, AZeroBendingStiffnessIsRejectedAtItsLine) {

@@ -5,6 +5,7 @@
 // along -x, so the field at the capsule is along +x (aligned with the capsule) and the force
 // attracts it upward.
 #include <cmath>
+#include <random>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -17,6 +18,21 @@
 #include "magnetics/wrench.h"
 
 namespace capsim::controller::test {
+
+// Joint angles drawn uniformly within each joint's limits.
+inline Eigen::VectorXd RandomQ(const KinematicChain& chain, std::mt19937_64& rng) {
+  Eigen::VectorXd q(chain.dof());
+  for (int i = 0; i < chain.dof(); ++i) {
+    q[i] =
+        std::uniform_real_distribution<double>(chain.joints[i].lower, chain.joints[i].upper)(rng);
+  }
+  return q;
+}
+
+// The angle (rad) of the rotation between R1 and R2.
+inline double AngleBetween(const Eigen::Matrix3d& R1, const Eigen::Matrix3d& R2) {
+  return Eigen::AngleAxisd(R1 * R2.transpose()).angle();
+}
 
 inline KinematicChain MakeTestArm() { return MakeChainFromDh(Rv6sdlDhTable(), DefaultEpmMount()); }
 

@@ -14,6 +14,7 @@
 #include "controller/dh_table.h"
 #include "controller/inverse_kinematics.h"
 #include "controller/kinematic_chain.h"
+#include "tests/controller/controller_test_util.h"
 
 namespace capsim::controller {
 namespace {
@@ -24,18 +25,8 @@ namespace {
 constexpr double kFkTolerance = 1e-9;  // m and rad
 constexpr int kSamples = 1000;
 
-Eigen::VectorXd RandomQ(const KinematicChain& chain, std::mt19937_64& rng) {
-  Eigen::VectorXd q(chain.dof());
-  for (int i = 0; i < chain.dof(); ++i) {
-    q[i] =
-        std::uniform_real_distribution<double>(chain.joints[i].lower, chain.joints[i].upper)(rng);
-  }
-  return q;
-}
-
-double AngleBetween(const Eigen::Matrix3d& R1, const Eigen::Matrix3d& R2) {
-  return Eigen::AngleAxisd(R1 * R2.transpose()).angle();
-}
+using test::AngleBetween;
+using test::RandomQ;
 
 // The wrist centre is where axes 4, 5, 6 meet: the origin of DH frame 4 = link 5's frame.
 Eigen::Vector3d WristCentre(const KinematicChain& chain, const Eigen::VectorXd& q) {

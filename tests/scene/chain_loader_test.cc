@@ -18,6 +18,7 @@
 #include "controller/dh_table.h"
 #include "controller/kinematic_chain.h"
 #include "scene/urdf_chain_loader.h"
+#include "tests/controller/controller_test_util.h"
 
 namespace capsim::sim {
 namespace {
@@ -33,18 +34,8 @@ const std::string kArmUrdf = std::string(CAPSIM_SOURCE_DIR) + "/urdf/rv6sdl.urdf
 // 1e-9 m and rad are the required accuracy; a wrong origin or offset shows at >= 1e-3.
 constexpr double kFkTolerance = 1e-9;
 
-Eigen::VectorXd RandomQ(const controller::KinematicChain& chain, std::mt19937_64& rng) {
-  Eigen::VectorXd q(chain.dof());
-  for (int i = 0; i < chain.dof(); ++i) {
-    q[i] =
-        std::uniform_real_distribution<double>(chain.joints[i].lower, chain.joints[i].upper)(rng);
-  }
-  return q;
-}
-
-double AngleBetween(const Eigen::Matrix3d& R1, const Eigen::Matrix3d& R2) {
-  return Eigen::AngleAxisd(R1 * R2.transpose()).angle();
-}
+using controller::test::AngleBetween;
+using controller::test::RandomQ;
 
 TEST(ChainLoader, Rv6sdlHasTheJointsLimitsAndSpeedsOfRobotMd) {
   const UrdfArm arm = LoadUrdfArm(kArmUrdf);

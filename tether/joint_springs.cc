@@ -39,7 +39,13 @@ JointSprings::JointSprings(btMultiBody* body, std::vector<ElasticJoint> joints, 
 }
 
 void JointSprings::finalizeMultiDof() {
-  allocateJacobiansMultiDof();
+  // Bullet's allocateJacobiansMultiDof() keeps a dense Jacobian per row in m_data, rows x (6 +
+  // dofs): 3N x 3N for N joints, 290 MB at 2000 links, though these rows build their Jacobians in
+  // jacobian_ and never read those. Only the per-row applied impulse and position are kept (the
+  // base class's layout: impulses at [0, rows), positions from m_posOffset).
+  updateJacobianSizes();
+  m_posOffset = m_numRows;
+  m_data.resize(2 * m_numRows);
   for (int r = 0; r < getNumRows(); ++r) internalSetAppliedImpulse(r, 0);
   jacobian_.assign(6 + m_bodyA->getNumDofs(), 0);
   m_numDofsFinalized = m_jacSizeBoth;

@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "common/cli_checks.h"
 #include "app/closed_run.h"
 #include "app/output_dir.h"
 #include "app/video_recorder.h"
@@ -107,10 +108,10 @@ CommandRegistration registration([](CLI::App& app) {
                 "replace the results of another run in --out (its log.csv, summary.json, "
                 "run_source.json, trial_<k>/; nothing else)");
   cmd->add_option("--seed", args->seed, "noise seed (default: the scene's run.seed)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli_checks::NonNegative());
   cmd->add_option("--trials", args->trials,
                   "closed loop: trials with seeds seed..seed+K-1, one subfolder each, pooled summary (default: run.trials)")
-      ->check(CLI::PositiveNumber);
+      ->check(cli_checks::Positive());
   cmd->add_option("--video", args->video.out_mp4, "render the run to this MP4 while it runs (render: section)");
   cmd->callback([args] { Run(*args); });
 });

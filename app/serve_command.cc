@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/cli_checks.h"
 #include "app/command_registry.h"
 #include "app/scene_options.h"
 #include "sim/closed_loop.h"
@@ -160,12 +161,12 @@ CommandRegistration registration([](CLI::App& app) {
   cmd->add_flag("--lock-step", args->lock_step, "wait for each tick's targets (deterministic; default)");
   cmd->add_flag("--real-time", args->real_time, "pace to the wall clock, use the newest targets");
   cmd->add_option("--timeout", args->remote.timeout, "watchdog: s without targets before holding")
-      ->check(CLI::PositiveNumber);
+      ->check(cli_checks::Positive());
   cmd->add_option("--connect-timeout", args->remote.connect_timeout,
                   "s to wait for capsim-control's hello")
-      ->check(CLI::PositiveNumber);
+      ->check(cli_checks::Positive());
   cmd->add_option("--seed", args->seed, "noise seed (default: the scene's run.seed)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli_checks::NonNegative());
   cmd->add_option("--out", args->out, "output directory")->required();
   cmd->callback([args] { Serve(*args); });
 });

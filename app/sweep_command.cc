@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/cli_checks.h"
 #include "render/image.h"
 #include "render/plot.h"
 #include "render/png_writer.h"
@@ -183,9 +184,9 @@ CommandRegistration registration([](CLI::App& app) {
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd->add_option("--trials", args->trials, "trials per combination, seeds run.seed + 0..K-1")
-      ->check(CLI::PositiveNumber);
+      ->check(cli_checks::Positive());
   cmd->add_option("--jobs", args->jobs, "runs at a time (default: number of cores)")
-      ->check(CLI::PositiveNumber);
+      ->check(cli_checks::Positive());
   cmd->add_option("--shard", args->shard, "I/N: only the runs whose index % N == I");
 
   auto merge_dirs = std::make_shared<std::vector<std::string>>();

@@ -13,9 +13,10 @@ namespace capsim::app {
 
 void ApplyVideoRequest(const VideoRequest& request, sim::Scene* scene) {
   sim::RenderSpec& spec = scene->render;
-  if (request.width != 0) spec.width = request.width;
-  if (request.height != 0) spec.height = request.height;
-  if (request.fps != 0) spec.fps = request.fps;
+  // given values replace the scene's, and are checked as the scene's are (0 is no default)
+  if (request.width) spec.width = *request.width;
+  if (request.height) spec.height = *request.height;
+  if (request.fps) spec.fps = *request.fps;
   if (request.view == "overview") {
     spec.view = sim::RenderSpec::View::kOverview;
     spec.has_camera = false;

@@ -4,6 +4,7 @@
 // 30 fps is a 60 s video. Everything that can fail on bad input (resolution, ffmpeg, output path,
 // meshes, camera) is checked in the constructor, before the run starts, as a UsageError.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,8 +19,8 @@ namespace capsim::app {
 struct VideoRequest {
   std::string out_mp4;     // output video, or empty
   std::string frames_dir;  // PNG frames frame_000000.png ..., or empty (exactly one is set)
-  int width = 0, height = 0;  // 0: the scene's render.width/height
-  double fps = 0;             // 0: the scene's render.fps
+  std::optional<int> width, height;  // absent: the scene's render.width/height
+  std::optional<double> fps;         // absent: the scene's render.fps
   std::string view;           // "", overview or follow
 };
 

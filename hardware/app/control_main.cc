@@ -19,6 +19,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/cli_checks.h"
 #include "hardware/control_server.h"
 #include "hardware/event_log.h"
 #include "hardware/links.h"
@@ -147,21 +148,21 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 65535));
   app.add_option("--timeout", args.server.robot_timeout,
                  "s without a joint state (after the first) before giving up")
-      ->check(CLI::PositiveNumber);
+      ->check(capsim::cli_checks::Positive());
   app.add_option("--start-timeout", args.server.start_timeout, "s to wait for the first joint state")
-      ->check(CLI::PositiveNumber);
+      ->check(capsim::cli_checks::Positive());
   app.add_option("--sensor-timeout", args.server.sensor_timeout,
                  "s (sample time) without a fresh capsule sample before the clean stop")
-      ->check(CLI::PositiveNumber);
+      ->check(capsim::cli_checks::Positive());
   app.add_option("--sensor-wait", args.server.sensor_wait,
                  "s a control step waits for its capsule sample")
-      ->check(CLI::NonNegativeNumber);
+      ->check(capsim::cli_checks::NonNegative());
   app.add_option("--max-force", args.max_force,
                  "N: refuse steps that raise the predicted capsule force above it (default 2 x control.max_force)")
-      ->check(CLI::PositiveNumber);
+      ->check(capsim::cli_checks::Positive());
   app.add_option("--max-joint-speed", args.max_joint_speed,
                  "rad/s cap on every joint's target rate (default: the arm's limits)")
-      ->check(CLI::PositiveNumber);
+      ->check(capsim::cli_checks::Positive());
   app.add_option("--events", args.events, "write the event log (CSV) here");
   try {
     app.parse(argc, argv);

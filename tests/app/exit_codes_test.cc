@@ -115,6 +115,44 @@ TEST(ExitCodes, AnotherRunsResultsAreReplacedOnlyWithForce) {
   fs::remove_all(out);
 }
 
+// Numbers on the command line: NaN, zero or negative where a positive value is meant is one short
+// line naming the option (no silent default, no 309-digit range), for capsim and capsim-control.
+TEST(ExitCodes, BadNumbersOnTheCommandLineAreTwoInOneShortLine) {
+  const std::string run_dir = TempPath("numbers_run");
+  fs::remove_all(run_dir);
+  ASSERT_EQ(RunCapsim({"run", SourcePath("scenes/drag.yaml"), "--out", run_dir, "--set",
+                       "run.duration=0.05"}).exit_code, 0);
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"serve", SourcePath("scenes/sine.yaml"), "--out", TempPath("numbers_serve"), "--timeout", "nan"},
+       "--timeout: expected a finite number > 0, got nan"},
+      {{"serve", SourcePath("scenes/sine.yaml"), "--out", TempPath("numbers_serve"), "--timeout", "-1"},
+       "--timeout: expected a finite number > 0, got -1"},
+      {{"run", SourcePath("scenes/sine.yaml"), "--out", TempPath("numbers_trials"), "--trials", "0"},
+       "--trials: expected a finite number > 0, got 0"},
+      {{"render", run_dir, "--out", TempPath("numbers.mp4"), "--width", "0"}, "got 0x"},
+      {{"render", run_dir, "--out", TempPath("numbers.mp4"), "--fps", "0"}, "--fps: expected a frame rate"},
+  };
+  for (const auto& [args, what] : cases) {
+    const RunResult r = RunCapsim(args);
+    EXPECT_EQ(r.exit_code, 2) << args[0] << " " << args.back() << ": " << r.err;
+    EXPECT_EQ(Lines(r.err), 1) << r.err;
+    EXPECT_LT(r.err.size(), 200u) << r.err;
+    EXPECT_THAT(r.err, HasSubstr(what));
+  }
+  for (const auto& [option, value] : std::vector<std::pair<std::string, std::string>>{
+           {"--max-force", "nan"}, {"--sensor-wait", "nan"}, {"--timeout", "0"}}) {
+    test_process::Process p;
+    p.Start("capsim-control",
+            {SourcePath("scenes/sine.yaml"), "--robot-port", "5000", "--sensor-port", "5001", option, value},
+            TempPath("control_out.txt"), TempPath("control_err.txt"));
+    p.Wait();
+    EXPECT_EQ(p.exit_code, 2) << option << " " << value << ": " << p.err;
+    EXPECT_THAT(p.err, HasSubstr(option + ": expected a finite number"));
+    EXPECT_LT(p.err.size(), 200u) << p.err;
+  }
+  fs::remove_all(run_dir);
+}
+
 TEST(ExitCodes, AZeroBendingStiffnessIsRejectedAtItsLine) {
   ExpectRejected({"check", SourcePath("scenes/sine.yaml"), "--set", "tether.bending_stiffness=0"},
                  "tether.bending_stiffness: expected a finite number > 0, got 0");

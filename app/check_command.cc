@@ -75,7 +75,7 @@ std::string Summarize(const sim::Scene& scene) {
     << " mm, mass " << Fmt("%.4g", 1e3 * c.mass) << " g, friction " << Fmt("%.3g", c.friction)
     << ", start " << Pose(c.initial) << "\n";
   o << "           magnet " << MagnetLine(c.magnet) << ", offset " << Vec(c.magnet_offset) << " m\n";
-  const sim::TetherSpec& t = scene.tether;
+  const tether::TetherParams& t = scene.tether.params;
   const double l = t.length / t.links;
   o << "tether     " << t.links << " links x " << Fmt("%.4g", 1e3 * l) << " mm = "
     << Fmt("%.4g", t.length) << " m, diameter " << Fmt("%.4g", 1e3 * t.diameter) << " mm, mass "
@@ -84,7 +84,8 @@ std::string Summarize(const sim::Scene& scene) {
     << Fmt("%.4g", t.bending_stiffness / l) << " N m/rad; GJ " << Fmt("%.4g", t.torsional_stiffness)
     << " N m^2 -> " << Fmt("%.4g", t.torsional_stiffness / l) << " N m/rad; damping "
     << Fmt("%.4g", t.damping / l) << " N m s/rad per joint\n";
-  o << "           root " << Pose(t.anchor) << ", " << (t.anchor_fixed ? "clamped" : "free (slides)")
+  o << "           root " << Pose(scene.tether.anchor) << ", "
+    << (scene.tether.anchor_fixed ? "clamped" : "free (slides)")
     << "\n";
   o << "floor      " << BoxLine(scene.floor) << "\n";
   o << "barriers   " << scene.barriers.size() << "\n";

@@ -11,6 +11,7 @@
 #include "controller/control_loop.h"
 #include "magnetics/cylinder_magnet.h"
 #include "magnetics/wrench.h"
+#include "tether/tether_params.h"
 
 namespace capsim::sim {
 
@@ -68,14 +69,9 @@ struct CapsuleSpec {
 };
 
 struct TetherSpec {
-  int links = 20;                   // rigid links (>= 1), the capsule excluded
-  double length = 0.40;             // m, anchor to capsule
-  double diameter = 0.006;          // m
-  double mass = 0.020;              // kg, whole tether
-  double bending_stiffness = 1e-4;  // EI, N m^2
-  double torsional_stiffness = 1e-4;  // GJ, N m^2
-  double damping = 1e-4;            // bending/torsion damping per unit length, N m^2 s (c = damping / link length)
-  double friction = 0.3;            // Coulomb coefficient
+  // the tether's physics (links, length, diameter, mass, EI, GJ, damping, friction), the tether
+  // library's own struct: the world hands it to the builder as it is
+  tether::TetherParams params;
   double contact_stiffness = 1e5;   // physics.contact soft: normal and tangential, N/m per metre of tether
   double contact_damping = 100;     // physics.contact soft: N s/m per metre of tether
   PoseSpec anchor;                  // pose of the tether root; the tether leaves along the anchor's +x;

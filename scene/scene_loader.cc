@@ -91,10 +91,10 @@ void CheckAcrossSections(const SourceInfo& src, const YAML::Node& root, const Sc
   const Eigen::Isometry3d X_WC = scene.capsule.initial.ToIsometry();
   const Eigen::Vector3d p_WRear = X_WC * Eigen::Vector3d(0, 0, -0.5 * scene.capsule.length);
   const double span = (p_WRear - p_WRoot).norm();
-  if (span > scene.tether.length * (1 + 1e-9)) {
+  if (span > scene.tether.params.length * (1 + 1e-9)) {
     src.Fail(NodeAt(root, "tether.length"), "tether.length",
              "expected at least the distance from tether.anchor to the capsule's rear end (" +
-                 FormatNumber(span) + " m), got " + FormatNumber(scene.tether.length));
+                 FormatNumber(span) + " m), got " + FormatNumber(scene.tether.params.length));
   }
 }
 

@@ -88,14 +88,14 @@ void ParseTetherSection(const scene_yaml::SourceInfo& src, const YAML::Node& nod
                         Scene* scene) {
   MapReader r(src, node, "tether");
   TetherSpec& t = scene->tether;
-  r.Read("links", &t.links, 1, 10000);
-  r.Read("length", &t.length, Range::LeftOpen(0, 100));
-  r.Read("diameter", &t.diameter, Range::LeftOpen(0, 0.5));
-  r.Read("mass", &t.mass, Range::LeftOpen(0, 100));
-  r.Read("bending_stiffness", &t.bending_stiffness, Range::Positive());
-  r.Read("torsional_stiffness", &t.torsional_stiffness, Range::Positive());
-  r.Read("damping", &t.damping, Range::NonNegative());
-  r.Read("friction", &t.friction, Range::Closed(0, 10));
+  r.Read("links", &t.params.links, 1, 10000);
+  r.Read("length", &t.params.length, Range::LeftOpen(0, 100));
+  r.Read("diameter", &t.params.diameter, Range::LeftOpen(0, 0.5));
+  r.Read("mass", &t.params.mass, Range::LeftOpen(0, 100));
+  r.Read("bending_stiffness", &t.params.bending_stiffness, Range::Positive());
+  r.Read("torsional_stiffness", &t.params.torsional_stiffness, Range::Positive());
+  r.Read("damping", &t.params.damping, Range::NonNegative());
+  r.Read("friction", &t.params.friction, Range::Closed(0, 10));
   r.Read("contact_stiffness", &t.contact_stiffness, Range::LeftOpen(0, 1e9));
   r.Read("contact_damping", &t.contact_damping, Range::NonNegative());
   if (!r.Read("anchor", &t.anchor)) {
@@ -106,7 +106,7 @@ void ParseTetherSection(const scene_yaml::SourceInfo& src, const YAML::Node& nod
     const Eigen::Vector3d p_WRear = X_WC * Eigen::Vector3d(0, 0, -0.5 * scene->capsule.length);
     Eigen::Isometry3d X_WK = Eigen::Isometry3d::Identity();
     X_WK.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), heading).toRotationMatrix();
-    X_WK.translation() = p_WRear - t.length * heading;
+    X_WK.translation() = p_WRear - t.params.length * heading;
     t.anchor = PoseSpec::FromIsometry(X_WK);
   }
   r.Read("anchor_fixed", &t.anchor_fixed);

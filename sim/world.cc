@@ -129,15 +129,7 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
   world_box_.max().array() += options.world_margin;
 
   // tether + capsule
-  tether::TetherParams tp;
-  tp.links = scene.tether.links;
-  tp.length = scene.tether.length;
-  tp.diameter = scene.tether.diameter;
-  tp.mass = scene.tether.mass;
-  tp.bending_stiffness = scene.tether.bending_stiffness;
-  tp.torsional_stiffness = scene.tether.torsional_stiffness;
-  tp.damping = scene.tether.damping;
-  tp.friction = scene.tether.friction;
+  const tether::TetherParams& tp = scene.tether.params;
   tether::CapsuleBody cb;
   cb.radius = scene.capsule.radius;
   cb.length = scene.capsule.length;

@@ -160,8 +160,8 @@ render::RenderFrame RenderFrameBuilder::Build(const FrameState& state) {
     epm.color = Rgb(0.75, 0.2, 0.2);
     frame.items.push_back(epm);
   }
-  const double r_t = 0.5 * scene_.tether.diameter;
-  const double l_t = scene_.tether.length / scene_.tether.links;
+  const double r_t = 0.5 * scene_.tether.params.diameter;
+  const double l_t = scene_.tether.params.length / scene_.tether.params.links;
   Eigen::Isometry3d R_KG = Eigen::Isometry3d::Identity();  // capsule primitive along Gz = Kx
   R_KG.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
   for (const Eigen::Isometry3d& X_WK : state.X_WK) {

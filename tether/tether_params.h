@@ -20,7 +20,7 @@
 // Torsion (GJ) and damping use the same weights, so every joint has the same time constant c / k.
 //
 // Damping is a viscous bending/torsion moment per unit curvature rate: a beam segment of length s
-// gives c = damping / s (N m s / rad), the TetherSpec convention.
+// gives c = damping / s (N m s / rad), the convention of the scene key tether.damping.
 //
 // Links are solid cylinders of diameter d: about the COM in the link frame K (Kx along the axis),
 // I_xx = m r^2 / 2, I_yy = I_zz = m (3 r^2 + l^2) / 12.

@@ -104,10 +104,10 @@ TEST(SceneLoader, EverySceneInScenesLoads) {
 TEST(SceneLoader, PaperScenesReadWhatTheFilesSay) {
   const Scene line = LoadScene(SourcePath("scenes/line.yaml"));
   EXPECT_EQ(line.arm.urdf, fs::path(SourcePath("urdf/rv6sdl.urdf")).lexically_normal().string());
-  EXPECT_EQ(line.tether.links, 30);
-  EXPECT_DOUBLE_EQ(line.tether.length, 0.6);
-  EXPECT_DOUBLE_EQ(line.tether.bending_stiffness, 1.0e-4);
-  EXPECT_DOUBLE_EQ(line.tether.torsional_stiffness, 6.7e-5);
+  EXPECT_EQ(line.tether.params.links, 30);
+  EXPECT_DOUBLE_EQ(line.tether.params.length, 0.6);
+  EXPECT_DOUBLE_EQ(line.tether.params.bending_stiffness, 1.0e-4);
+  EXPECT_DOUBLE_EQ(line.tether.params.torsional_stiffness, 6.7e-5);
   EXPECT_FALSE(line.tether.anchor_fixed);
   EXPECT_DOUBLE_EQ(line.epm.radius, 0.0508);
   EXPECT_DOUBLE_EQ(line.epm.remanence, 1.48);
@@ -144,8 +144,8 @@ TEST(SceneLoader, PaperScenesShareOneGeometry) {
     EXPECT_EQ(s.capsule.initial.position, line.capsule.initial.position);
     EXPECT_EQ(s.capsule.initial.rpy, line.capsule.initial.rpy);
     EXPECT_EQ(s.tether.anchor.position, line.tether.anchor.position);
-    EXPECT_EQ(s.tether.links, line.tether.links);
-    EXPECT_EQ(s.tether.length, line.tether.length);
+    EXPECT_EQ(s.tether.params.links, line.tether.params.links);
+    EXPECT_EQ(s.tether.params.length, line.tether.params.length);
     EXPECT_EQ(s.floor.pose.position, line.floor.pose.position);
     EXPECT_EQ(s.floor.size, line.floor.size);
     ASSERT_EQ(s.barriers.size(), line.barriers.size());
@@ -256,11 +256,11 @@ TEST(SceneLoader, MissingKeysTakeTheDefaultsOfSceneH) {
   EXPECT_EQ(s.capsule.magnet.radius, d.capsule.magnet.radius);
   EXPECT_EQ(s.capsule.friction, d.capsule.friction);
   EXPECT_EQ(s.capsule.inertia, d.capsule.inertia);
-  EXPECT_EQ(s.tether.links, d.tether.links);
-  EXPECT_EQ(s.tether.length, d.tether.length);
-  EXPECT_EQ(s.tether.bending_stiffness, d.tether.bending_stiffness);
-  EXPECT_EQ(s.tether.torsional_stiffness, d.tether.torsional_stiffness);
-  EXPECT_EQ(s.tether.damping, d.tether.damping);
+  EXPECT_EQ(s.tether.params.links, d.tether.params.links);
+  EXPECT_EQ(s.tether.params.length, d.tether.params.length);
+  EXPECT_EQ(s.tether.params.bending_stiffness, d.tether.params.bending_stiffness);
+  EXPECT_EQ(s.tether.params.torsional_stiffness, d.tether.params.torsional_stiffness);
+  EXPECT_EQ(s.tether.params.damping, d.tether.params.damping);
   EXPECT_EQ(s.tether.anchor_fixed, d.tether.anchor_fixed);
   EXPECT_EQ(s.floor.size, d.floor.size);
   EXPECT_EQ(s.floor.pose.position, d.floor.pose.position);
@@ -291,7 +291,7 @@ TEST(SceneLoader, DerivedDefaultsFollowTheUrdfAndTheCapsule) {
   EXPECT_TRUE(X_WC.linear().col(2).isApprox(Eigen::Vector3d::UnitX(), 1e-15));
   const Eigen::Vector3d rear = X_WC * Eigen::Vector3d(0, 0, -0.5 * s.capsule.length);
   const Eigen::Isometry3d X_WK = s.tether.anchor.ToIsometry();
-  EXPECT_NEAR((X_WK * Eigen::Vector3d(s.tether.length, 0, 0) - rear).norm(), 0, 1e-15);
+  EXPECT_NEAR((X_WK * Eigen::Vector3d(s.tether.params.length, 0, 0) - rear).norm(), 0, 1e-15);
 }
 
 
@@ -346,7 +346,7 @@ TEST(SceneOverride, SetsScalarsListsAndNewSections) {
   const Scene s = LoadScene(path, {"tether.links=12", "capsule.initial.position=[0.19, 0.01, 0.02]",
                                    "magnetics.model=dipole", "run.seed=7", "barriers[1].friction=0.45",
                                    "barriers.2.friction=0.55", "tether.anchor_fixed=true"});
-  EXPECT_EQ(s.tether.links, 12);
+  EXPECT_EQ(s.tether.params.links, 12);
   EXPECT_EQ(s.capsule.initial.position, Eigen::Vector3d(0.19, 0.01, 0.02));
   EXPECT_EQ(s.magnetics.model, magnetics::WrenchModel::kDipole);
   EXPECT_EQ(s.run.seed, 7u);
@@ -355,7 +355,7 @@ TEST(SceneOverride, SetsScalarsListsAndNewSections) {
   EXPECT_TRUE(s.tether.anchor_fixed);
   // everything else is untouched
   const Scene plain = LoadScene(path);
-  EXPECT_EQ(s.tether.length, plain.tether.length);
+  EXPECT_EQ(s.tether.params.length, plain.tether.params.length);
   EXPECT_EQ(s.barriers[0].friction, plain.barriers[0].friction);
 }
 
@@ -373,7 +373,7 @@ TEST(SceneOverride, CreatesMissingSectionsAndAppendsListElements) {
 
 TEST(SceneOverride, LaterOverrideWins) {
   const Scene s = LoadScene(SourcePath("scenes/line.yaml"), {"tether.links=12", "tether.links=14"});
-  EXPECT_EQ(s.tether.links, 14);
+  EXPECT_EQ(s.tether.params.links, 14);
 }
 
 TEST(SceneOverride, RejectsUnknownKeyNamingItAndTheNearestKnownOne) {

@@ -135,7 +135,7 @@ TEST_P(PhysicsDrag, CapsuleFollowsEpmSlidingAtTheFrictionLimit) {
   const DragTrace* fine_ = &fine();
   ASSERT_TRUE(coarse_->summary.ok) << coarse_->summary.status;
   const double mu = std::min(s.capsule.friction, s.barriers[0].friction);
-  const double tether_drag = s.tether.friction * s.tether.mass * -s.physics.gravity.z();
+  const double tether_drag = s.tether.params.friction * s.tether.params.mass * -s.physics.gravity.z();
   const double lag_hi = FrictionLimitedLag(s, coarse_->X_WE_end, tether_drag);
   std::printf("lag %.4f m (half the step: %.4f m), model bound %.4f m; pull %.3f N, mu N %.3f N; travel capsule %.4f m, EPM %.4f m\n",
               coarse_->mean_lag, fine_->mean_lag, lag_hi, coarse_->mean_pull,

@@ -21,13 +21,13 @@ inline Scene PressedCapsuleScene() {
   s.capsule.mass = 0.012;
   s.capsule.initial.position = Eigen::Vector3d(0, 0, 0.0199);
   s.capsule.initial.rpy = Eigen::Vector3d(0, M_PI / 2, 0);  // heading +x
-  s.tether.links = 1;
-  s.tether.length = 0.01;
-  s.tether.mass = 1e-6;
-  s.tether.diameter = 0.002;
-  s.tether.bending_stiffness = 1e-7;
-  s.tether.torsional_stiffness = 1e-7;
-  s.tether.damping = 1e-8;
+  s.tether.params.links = 1;
+  s.tether.params.length = 0.01;
+  s.tether.params.mass = 1e-6;
+  s.tether.params.diameter = 0.002;
+  s.tether.params.bending_stiffness = 1e-7;
+  s.tether.params.torsional_stiffness = 1e-7;
+  s.tether.params.damping = 1e-8;
   s.tether.anchor_fixed = false;
   s.tether.anchor.position = Eigen::Vector3d(-0.011 - 0.01, 0, 0.0199);
   return s;

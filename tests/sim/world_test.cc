@@ -24,13 +24,13 @@ TEST(Bullet, ScalarIsDouble) { EXPECT_EQ(sizeof(btScalar), sizeof(double)); }
 Scene FreeTetherScene(double damping, double EI = 1e-4, double dt = 1e-3) {
   Scene s;
   s.floor.pose.position = Eigen::Vector3d(0, 0, -5);
-  s.tether.links = 10;
-  s.tether.length = 0.2;
-  s.tether.mass = 0.01;
-  s.tether.diameter = 0.006;
-  s.tether.bending_stiffness = EI;
-  s.tether.torsional_stiffness = EI;
-  s.tether.damping = damping;
+  s.tether.params.links = 10;
+  s.tether.params.length = 0.2;
+  s.tether.params.mass = 0.01;
+  s.tether.params.diameter = 0.006;
+  s.tether.params.bending_stiffness = EI;
+  s.tether.params.torsional_stiffness = EI;
+  s.tether.params.damping = damping;
   s.tether.anchor.position = Eigen::Vector3d(0, 0, 0.5);
   s.capsule.initial.position = Eigen::Vector3d(0.2 + 0.011, 0, 0.5);
   s.capsule.initial.rpy = Eigen::Vector3d(0, M_PI / 2, 0);  // Cz = +x

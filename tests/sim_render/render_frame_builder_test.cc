@@ -33,9 +33,9 @@ TEST(RenderFrameBuilderTest, CapsuleAndTetherItemsSitAtTheWorldPoses) {
   const render::RenderFrame frame = builder.Build(state);
 
   ASSERT_GT(builder.arm_item_count(), 0);
-  ASSERT_EQ(static_cast<int>(state.X_WK.size()), scene.tether.links);
+  ASSERT_EQ(static_cast<int>(state.X_WK.size()), scene.tether.params.links);
   // floor + arm visuals + (EPM cylinder unless the URDF draws it) + tether + capsule
-  const int fixed = 1 + builder.arm_item_count() + scene.tether.links + 1;
+  const int fixed = 1 + builder.arm_item_count() + scene.tether.params.links + 1;
   EXPECT_TRUE(static_cast<int>(frame.items.size()) == fixed ||
               static_cast<int>(frame.items.size()) == fixed + 1)
       << frame.items.size();
@@ -46,8 +46,8 @@ TEST(RenderFrameBuilderTest, CapsuleAndTetherItemsSitAtTheWorldPoses) {
   EXPECT_NEAR(capsule.geometry.radius, scene.capsule.radius, 0);
   EXPECT_TRUE(capsule.X_WG.isApprox(world.X_WC(), 1e-12));
   // the tether links precede it, centred on the link frames, capsule axis Gz along Kx
-  for (int k = 0; k < scene.tether.links; ++k) {
-    const render::DrawItem& link = frame.items[frame.items.size() - 1 - scene.tether.links + k];
+  for (int k = 0; k < scene.tether.params.links; ++k) {
+    const render::DrawItem& link = frame.items[frame.items.size() - 1 - scene.tether.params.links + k];
     const Eigen::Isometry3d X_WK = world.tether().LinkPose(world.tether().TetherLinkIndex(k));
     EXPECT_LT((link.X_WG.translation() - X_WK.translation()).norm(), 1e-12) << k;
     EXPECT_LT((link.X_WG.linear().col(2) - X_WK.linear().col(0)).norm(), 1e-12) << k;

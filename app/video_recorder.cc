@@ -118,7 +118,8 @@ void WriteRunSource(const std::string& dir, const std::string& scene_path,
   {
     std::ofstream out(path.string() + ".tmp");
     out << j.dump(2) << "\n";
-    if (!out) throw InputError(path.string() + ".tmp: cannot write");
+    out.close();  // a failing flush (a full disk) shows here, before the file gets its name
+    if (!out) throw InputError(path.string() + ".tmp: cannot write (is the disk full?)");
   }
   std::filesystem::rename(path.string() + ".tmp", path);
 }

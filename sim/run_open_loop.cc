@@ -140,7 +140,12 @@ RunSummary RunScene(const Scene& scene, const ArmModel* arm, const RunOptions& o
       options.control_period > 0 ? std::max<std::int64_t>(1, std::llround(options.control_period / scene.physics.dt)) : 1;
   RunSummary summary;
   summary.status = "ok";
-  if (log.is_open()) WriteRow(log, world, options);
+  // a write that fails (a full disk, a file-size limit) stops the run at once, naming the file
+  const auto write_row = [&] {
+    WriteRow(log, world, options);
+    if (!log) throw InputError((dir / "log.csv.tmp").string() + ": cannot write (is the disk full?)");
+  };
+  if (log.is_open()) write_row();
   for (std::int64_t i = 0; i < total_steps; ++i) {
     if (hook && i % control_every == 0) world.SetJointTargets(hook(world));
     const StepResult r = world.Step();
@@ -154,11 +159,11 @@ RunSummary RunScene(const Scene& scene, const ArmModel* arm, const RunOptions& o
       if (!stop.empty()) {
         summary.ok = false;
         summary.status = stop;
-        if (log.is_open()) WriteRow(log, world, options);  // the state it stopped in
+        if (log.is_open()) write_row();  // the state it stopped in
         break;
       }
     }
-    if (log.is_open() && world.steps() % log_every == 0) WriteRow(log, world, options);
+    if (log.is_open() && world.steps() % log_every == 0) write_row();
   }
   summary.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   summary.simulated_time = world.time();
@@ -167,6 +172,7 @@ RunSummary RunScene(const Scene& scene, const ArmModel* arm, const RunOptions& o
   summary.state_hash = world.StateHash();
   if (log.is_open()) {
     log.close();
+    if (!log) throw InputError((dir / "log.csv.tmp").string() + ": cannot write (is the disk full?)");
     nlohmann::json j;
     j["scene"] = scene.file;
     j["simulated_time_s"] = summary.simulated_time;
@@ -187,7 +193,7 @@ RunSummary RunScene(const Scene& scene, const ArmModel* arm, const RunOptions& o
     std::ofstream js(dir / "summary.json.tmp");
     js << j.dump(2) << "\n";
     js.close();
-    if (!js) throw std::runtime_error((dir / "summary.json.tmp").string() + ": cannot write");
+    if (!js) throw InputError((dir / "summary.json.tmp").string() + ": cannot write (is the disk full?)");
     std::filesystem::rename(dir / "log.csv.tmp", dir / "log.csv");
     std::filesystem::rename(dir / "summary.json.tmp", dir / "summary.json");
   }

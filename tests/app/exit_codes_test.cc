@@ -2,6 +2,9 @@
 // run or a bound failed (its outputs are kept); 2 bad input or an output that cannot be written,
 // with one line on stderr, nothing on stdout and nothing left on disk. A user's mistake never
 // exits 3 (a defect of CapSim).
+#include <sys/wait.h>
+
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -151,6 +154,26 @@ TEST(ExitCodes, BadNumbersOnTheCommandLineAreTwoInOneShortLine) {
     EXPECT_LT(p.err.size(), 200u) << p.err;
   }
   fs::remove_all(run_dir);
+}
+
+// A write that fails mid-run (here a file-size limit of 40 kB, as a full disk would) stops the run
+// at once with exit 2 naming the file, and no file appears under its final name.
+TEST(ExitCodes, AFailingWriteStopsTheRunNamingTheFile) {
+  const std::string out = TempPath("full");
+  fs::remove_all(out);
+  const std::string err = TempPath("full_err.txt");
+  const std::string command = "ulimit -f 40; trap '' XFSZ; exec " + std::string(CAPSIM_BINARY_DIR) +
+                              "/capsim run " + SourcePath("scenes/drag.yaml") + " --out " + out +
+                              " > /dev/null 2> " + err;
+  const int status = std::system(("bash -c \"" + command + "\"").c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  const std::string message = ReadAll(err);
+  EXPECT_THAT(message, HasSubstr("log.csv.tmp: cannot write"));
+  EXPECT_EQ(Lines(message), 1) << message;
+  EXPECT_FALSE(fs::exists(out + "/log.csv"));
+  EXPECT_FALSE(fs::exists(out + "/summary.json"));
+  fs::remove_all(out);
 }
 
 TEST(ExitCodes, AZeroBendingStiffnessIsRejectedAtItsLine) {

@@ -1,4 +1,4 @@
-// The field calculator: `capsim field | wrench | jacobian | map build | map error` (issue 2). Thin
+// The field calculator: `capsim field | wrench | jacobian | map build | map error`. Thin
 // front end over magnetics/: parse and validate every argument here (one-line UsageError naming it,
 // exit 2, nothing on stdout), call the library, print JSON with every double at 17 significant
 // digits

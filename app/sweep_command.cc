@@ -1,6 +1,6 @@
 // `capsim sweep SCENE --out DIR --set key=values... [--trials K] [--jobs N] [--shard I/N]`,
 // `capsim sweep merge DIR... --out DIR` and `capsim sweep plot DIR --x KEY --out FILE.png`
-// (issue 7; planning sweep/sweep_plan.h, running and merging sweep/sweep_runner.h). Everything is
+// (planning sweep/sweep_plan.h, running and merging sweep/sweep_runner.h). Everything is
 // validated before the first run: bad input is one line on stderr, exit code 2, no run folder.
 // Exit codes of `capsim sweep`: 0 every run of the shard ok; 1 every run was made (and recorded in
 // sweep.csv) but at least one is failed, expect-failed or error; 2 bad input, before any run.

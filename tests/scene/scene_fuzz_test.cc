@@ -2,8 +2,8 @@
 // text with bytes flipped, YAML punctuation inserted, lines dropped, duplicated or cut short, and
 // the known pathological inputs. Each case must load or fail with the one input-error type
 // (common/input_error.h), within a few seconds: any other exception, a crash or a hang (a watchdog
-// aborts the test naming the case) is a defect. yaml-cpp's LoadAll looped without end on a lone
-// ',' before the loader stopped using it.
+// aborts the test naming the case) is a defect. yaml-cpp's LoadAll, for one, never returns on a
+// lone ',' (scene/scene_loader.cc says how the loader avoids it).
 #include <atomic>
 #include <chrono>
 #include <cstdio>

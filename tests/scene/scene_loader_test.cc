@@ -714,7 +714,7 @@ TEST(SceneBadInput, DefaultSensorRatesMustFitTheStepWhenTheSceneRunsOnTheSensors
 }
 
 // yaml-cpp's LoadAll never returns on these (it allocates without end): each must be one clear
-// error at once. Before the fix this test hung until ctest's timeout.
+// error at once (a regression hangs this test until ctest's timeout).
 TEST(SceneBadInput, TokensThatStartNoValueAreRejectedNotLoopedOn) {
   EXPECT_THAT(LoadError(","), ContainsRegex("bad\\.yaml:1:1: malformed YAML"));
   EXPECT_THAT(LoadError("# a comment\n,\n"), ContainsRegex("bad\\.yaml:2:1: malformed YAML"));

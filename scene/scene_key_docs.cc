@@ -141,7 +141,7 @@ const std::vector<SceneKeyDoc>& SceneKeyDocs() {
        "Regression bounds on summary.json values, checked by `capsim run` on the (pooled) summary: each failed bound is named and the run exits 1.",
        "none"},
       {"expect.<summary key>", "-",
-       "A bound {min, max} (one or both) on one summary key: lateral_deviation_mean_mm, lateral_deviation_std_mm, lateral_deviation_max_mm, heading_error_mean_rad, heading_error_std_rad, heading_error_max_rad, max_magnetic_force_N, max_barrier_contact_force_N, simulated_time_s, wall_time_s, real_time_factor, estimate_position_error_mean_mm, estimate_position_error_std_mm, estimate_position_error_max_mm, estimate_heading_error_mean_rad, estimate_heading_error_std_rad, estimate_heading_error_max_rad, estimate_rejected_ticks, arm_contact_steps, arm_contact_max_depth_mm."},
+       "A bound {min, max} (one or both) on one summary key, any of those listed under Summary keys below; a bound on a key the summary lacks (e.g. no samples after the transient) fails."},
       {"expect.<summary key>.max", "as the key", "Largest value the summary key may take; in the unit its name ends with (mm, rad, N, s).", "none"},
       {"expect.<summary key>.min", "as the key", "Smallest value the summary key may take; at most the max when both are given.", "none"},
       // floor

@@ -5,6 +5,7 @@
 
 #include "scene/scene_error.h"
 #include "scene/scene_loader.h"
+#include "scene/summary_keys.h"
 
 namespace capsim::sim {
 namespace {
@@ -90,6 +91,10 @@ std::string SceneKeysMarkdown(const std::string& scenes_dir) {
     o << "| `" << path << "` | " << type << " | " << d.unit << " | " << def << " | " << range
       << " | " << d.meaning << " |\n";
   }
+  // the keys expect: may bound, from the list the summary writers and the expect section share
+  o << "\n## Summary keys\n\nThe summary keys an `expect:` bound may name (docs/outputs.md says what each "
+       "holds):\n\n";
+  for (const char* key : SummaryKeys()) o << "- `" << key << "`\n";
   return o.str();
 }
 

@@ -39,18 +39,30 @@ double EpmGap(const Scene& scene, const Eigen::Isometry3d& X_WE) {
   return lowest - kPlateTop;
 }
 
-TEST(ArmContact, TheEpmLoweredOntoThePlateStopsTheRunAtTheStepOfContact) {
-  const Scene scene = LoweringScene("stop");
+// A scene's world with its arm, driven by the scene's script.
+struct ScriptedWorld {
+  explicit ScriptedWorld(const Scene& s)
+      : scene(s), arm{LoadSceneChain(s), {}}, world(s, &arm), script(s, arm.chain) {}
+  // one step toward the script's targets for the step's end
+  StepResult Step() {
+    world.SetJointTargets(script(world.time() + world.dt()));
+    return world.Step();
+  }
+  Scene scene;
   ArmModel arm;
-  arm.chain = LoadSceneChain(scene);
-  World world(scene, &arm);
-  const ScriptHook script(scene, arm.chain);
+  World world;
+  ScriptHook script;
+};
+
+TEST(ArmContact, TheEpmLoweredOntoThePlateStopsTheRunAtTheStepOfContact) {
+  ScriptedWorld sw(LoweringScene("stop"));
+  const Scene& scene = sw.scene;
+  const World& world = sw.world;
   double gap_before = HUGE_VAL;
   StepResult r;
   while (world.time() < scene.run.duration) {
     gap_before = EpmGap(scene, world.X_WE());
-    world.SetJointTargets(script(world.time() + world.dt()));
-    r = world.Step();
+    r = sw.Step();
     if (!r.ok()) break;
   }
   ASSERT_EQ(r.status, StepStatus::kArmContact) << r.message;
@@ -67,15 +79,12 @@ TEST(ArmContact, TheEpmLoweredOntoThePlateStopsTheRunAtTheStepOfContact) {
 }
 
 TEST(ArmContact, ReportGoesOnAndCountsTheSteps) {
-  const Scene scene = LoweringScene("report");
-  ArmModel arm;
-  arm.chain = LoadSceneChain(scene);
-  World world(scene, &arm);
-  const ScriptHook script(scene, arm.chain);
+  ScriptedWorld sw(LoweringScene("report"));
+  const Scene& scene = sw.scene;
+  const World& world = sw.world;
   std::int64_t in_contact = 0;
   while (world.time() < scene.run.duration - 1e-9) {
-    world.SetJointTargets(script(world.time() + world.dt()));
-    const StepResult r = world.Step();
+    const StepResult r = sw.Step();
     ASSERT_TRUE(r.ok()) << r.message;
     in_contact += EpmGap(scene, world.X_WE()) < 0 ? 1 : 0;
   }
@@ -89,17 +98,9 @@ TEST(ArmContact, ReportGoesOnAndCountsTheSteps) {
 }
 
 TEST(ArmContact, ClearOfEverythingNothingIsFound) {
-  const Scene scene = LoadScene(std::string(CAPSIM_SOURCE_DIR) + "/scenes/drag.yaml",
-                                {"run.duration=1"});
-  ArmModel arm;
-  arm.chain = LoadSceneChain(scene);
-  World world(scene, &arm);
-  const ScriptHook script(scene, arm.chain);
-  while (world.time() < scene.run.duration) {
-    world.SetJointTargets(script(world.time() + world.dt()));
-    ASSERT_TRUE(world.Step().ok());
-  }
-  EXPECT_EQ(world.arm_contacts().steps, 0);
+  ScriptedWorld sw(LoadScene(std::string(CAPSIM_SOURCE_DIR) + "/scenes/drag.yaml", {"run.duration=1"}));
+  while (sw.world.time() < sw.scene.run.duration) ASSERT_TRUE(sw.Step().ok());
+  EXPECT_EQ(sw.world.arm_contacts().steps, 0);
 }
 
 }  // namespace

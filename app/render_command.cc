@@ -106,40 +106,36 @@ void Render(RenderArgs args) {
   ApplyVideoRequest(args.video, &scene);
   const bool closed_loop = scene.trajectory.type != sim::TrajectorySpec::Type::kNone;
   const double duration = summary.value("simulated_time_s", scene.run.duration);
-  try {
-    std::unique_ptr<sim::ArmModel> arm;
-    if (!scene.arm.urdf.empty()) {
-      arm = std::make_unique<sim::ArmModel>();
-      arm->chain = sim::LoadSceneChain(scene);
-    }
-    if (closed_loop && !arm) throw UsageError(scene.file + ": trajectory: a closed loop needs an arm");
-    VideoRecorder recorder(scene, args.video, duration, InitialFrameState(scene));
-    // no out_dir: the run's own files are left alone
-    sim::RunSummary replay;
-    if (closed_loop) {
-      replay = sim::RunClosedLoop(scene, *arm, "", {},
-                                  [&recorder](const sim::World& world) { recorder.OnWorld(world); })
-                   .run;
-    } else {
-      sim::RunOptions options;
-      options.after_step = [&recorder](const sim::World& world) {
-        recorder.OnWorld(world);
-        return std::string();
-      };
-      replay = sim::RunScene(scene, arm.get(), options);
-    }
-    char hash[32];
-    std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(replay.state_hash));
-    if (summary.value("state_hash", std::string()) != hash) {
-      throw RunFailure("render: the replay of " + args.dir + " ended in state " + hash +
-                       ", summary.json says " + summary.value("state_hash", std::string("?")) +
-                       " (scene or URDF changed since the run)");
-    }
-    const long frames = recorder.Finish();
-    std::printf("rendered %ld frames, replay state hash %s matches the run\n", frames, hash);
-  } catch (const sim::SceneError& e) {
-    throw UsageError(e.what());
+  std::unique_ptr<sim::ArmModel> arm;
+  if (!scene.arm.urdf.empty()) {
+    arm = std::make_unique<sim::ArmModel>();
+    arm->chain = sim::LoadSceneChain(scene);
   }
+  if (closed_loop && !arm) throw UsageError(scene.file + ": trajectory: a closed loop needs an arm");
+  VideoRecorder recorder(scene, args.video, duration, InitialFrameState(scene));
+  // no out_dir: the run's own files are left alone
+  sim::RunSummary replay;
+  if (closed_loop) {
+    replay = sim::RunClosedLoop(scene, *arm, "", {},
+                                [&recorder](const sim::World& world) { recorder.OnWorld(world); })
+                 .run;
+  } else {
+    sim::RunOptions options;
+    options.after_step = [&recorder](const sim::World& world) {
+      recorder.OnWorld(world);
+      return std::string();
+    };
+    replay = sim::RunScene(scene, arm.get(), options);
+  }
+  char hash[32];
+  std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(replay.state_hash));
+  if (summary.value("state_hash", std::string()) != hash) {
+    throw RunFailure("render: the replay of " + args.dir + " ended in state " + hash +
+                     ", summary.json says " + summary.value("state_hash", std::string("?")) +
+                     " (scene or URDF changed since the run)");
+  }
+  const long frames = recorder.Finish();
+  std::printf("rendered %ld frames, replay state hash %s matches the run\n", frames, hash);
 }
 
 void Plot(const std::string& dir) {
@@ -162,18 +158,14 @@ void Plot(const std::string& dir) {
     }
   }
   const fs::path out(dir);
-  try {
-    // check every output first, so a bad folder leaves no partial set of plots
-    render::CheckWritablePath((out / "path.png").string(), "plot");
-    render::WritePlotPng(render::MakePathPlot(desired, actual), (out / "path.png").string());
-    std::printf("%s\n", (out / "path.png").c_str());
-    if (closed) {
-      render::WritePlotPng(render::MakeLateralDeviationPlot(t, lateral), (out / "lateral.png").string());
-      render::WritePlotPng(render::MakeHeadingErrorPlot(t, heading), (out / "heading.png").string());
-      std::printf("%s\n%s\n", (out / "lateral.png").c_str(), (out / "heading.png").c_str());
-    }
-  } catch (const render::RenderError& e) {
-    throw UsageError(e.what());
+  // check every output first, so a bad folder leaves no partial set of plots
+  render::CheckWritablePath((out / "path.png").string(), "plot");
+  render::WritePlotPng(render::MakePathPlot(desired, actual), (out / "path.png").string());
+  std::printf("%s\n", (out / "path.png").c_str());
+  if (closed) {
+    render::WritePlotPng(render::MakeLateralDeviationPlot(t, lateral), (out / "lateral.png").string());
+    render::WritePlotPng(render::MakeHeadingErrorPlot(t, heading), (out / "heading.png").string());
+    std::printf("%s\n%s\n", (out / "lateral.png").c_str(), (out / "heading.png").c_str());
   }
 }
 

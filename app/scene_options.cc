@@ -17,11 +17,7 @@ void AddSceneArgs(CLI::App* cmd, SceneArgs* args) {
 }
 
 sim::Scene LoadSceneArgs(const SceneArgs& args) {
-  try {
-    return sim::LoadScene(args.path, args.sets);
-  } catch (const sim::SceneError& e) {
-    throw UsageError(e.what());
-  }
+  return sim::LoadScene(args.path, args.sets);
 }
 
 }  // namespace capsim::app

@@ -67,11 +67,7 @@ void Serve(const ServeArgs& args) {
     throw UsageError("--sensor-port: expected a port other than --robot-port");
   }
   sim::ArmModel arm;
-  try {
-    arm.chain = sim::LoadSceneChain(scene);
-  } catch (const sim::SceneError& e) {
-    throw UsageError(e.what());
-  }
+  arm.chain = sim::LoadSceneChain(scene);
   sim::RemoteEndpointOptions options = args.remote;
   options.lock_step = !args.real_time;
   hardware::EventLog events;

@@ -153,23 +153,19 @@ void Plot(const PlotArgs& args) {
     spec.series = {sm, sx};
     specs.push_back(spec);
   }
-  try {
-    render::CheckWritablePath(args.out, "--out");
-    // panels stacked top to bottom in one PNG
-    std::vector<render::Image> panels;
-    int height = 0;
-    for (const auto& s : specs) panels.push_back(render::DrawPlot(s)), height += s.height;
-    render::Image all(specs[0].width, height, render::Rgb{255, 255, 255});
-    int top = 0;
-    for (const render::Image& p : panels) {
-      for (int v = 0; v < p.height(); ++v)
-        for (int u = 0; u < p.width(); ++u) all.set(u, top + v, p.at(u, v));
-      top += p.height();
-    }
-    render::WritePng(all, args.out);
-  } catch (const render::RenderError& e) {
-    throw UsageError(e.what());
+  render::CheckWritablePath(args.out, "--out");
+  // panels stacked top to bottom in one PNG
+  std::vector<render::Image> panels;
+  int height = 0;
+  for (const auto& s : specs) panels.push_back(render::DrawPlot(s)), height += s.height;
+  render::Image all(specs[0].width, height, render::Rgb{255, 255, 255});
+  int top = 0;
+  for (const render::Image& p : panels) {
+    for (int v = 0; v < p.height(); ++v)
+      for (int u = 0; u < p.width(); ++u) all.set(u, top + v, p.at(u, v));
+    top += p.height();
   }
+  render::WritePng(all, args.out);
   std::printf("wrote %s\n", args.out.c_str());
 }
 

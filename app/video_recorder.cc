@@ -41,30 +41,26 @@ VideoRecorder::VideoRecorder(const sim::Scene& scene, const VideoRequest& reques
     : builder_(scene), clock_(scene.render.fps, duration), frames_dir_(request.frames_dir) {
   std::string unused;
   path_ = sim::MakeSceneTrajectory(scene.trajectory, &unused);  // null without a trajectory
-  try {
-    render::RenderOptions options;
-    options.width = scene.render.width;
-    options.height = scene.render.height;
-    options.grid_z = scene.floor.pose.position.z() + 0.5 * scene.floor.size.z() + 1e-4;
-    render::VideoOptions video;
-    video.width = options.width;
-    video.height = options.height;
-    video.fps = scene.render.fps;
-    if (!request.out_mp4.empty()) render::ValidateVideoOptions(request.out_mp4, video);
-    if (!frames_dir_.empty()) {
-      std::error_code ec;
-      std::filesystem::create_directories(frames_dir_, ec);
-      render::CheckWritablePath((std::filesystem::path(frames_dir_) / "frame_000000.png").string(),
-                                "--frames");
-    }
-    renderer_ = std::make_unique<render::Renderer>(options);
-    renderer_->ValidateFrame(builder_.Build(initial));
-    render::ValidateCamera(builder_.MakeCamera(initial), scene.file + ": render.camera");
-    builder_.ClearTrace();
-    if (!request.out_mp4.empty()) writer_ = std::make_unique<render::VideoWriter>(request.out_mp4, video);
-  } catch (const render::RenderError& e) {
-    throw UsageError(e.what());
+  render::RenderOptions options;
+  options.width = scene.render.width;
+  options.height = scene.render.height;
+  options.grid_z = scene.floor.pose.position.z() + 0.5 * scene.floor.size.z() + 1e-4;
+  render::VideoOptions video;
+  video.width = options.width;
+  video.height = options.height;
+  video.fps = scene.render.fps;
+  if (!request.out_mp4.empty()) render::ValidateVideoOptions(request.out_mp4, video);
+  if (!frames_dir_.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(frames_dir_, ec);
+    render::CheckWritablePath((std::filesystem::path(frames_dir_) / "frame_000000.png").string(),
+                              "--frames");
   }
+  renderer_ = std::make_unique<render::Renderer>(options);
+  renderer_->ValidateFrame(builder_.Build(initial));
+  render::ValidateCamera(builder_.MakeCamera(initial), scene.file + ": render.camera");
+  builder_.ClearTrace();
+  if (!request.out_mp4.empty()) writer_ = std::make_unique<render::VideoWriter>(request.out_mp4, video);
 }
 
 VideoRecorder::~VideoRecorder() = default;

@@ -49,9 +49,24 @@ std::string MagnetLine(const magnetics::CylinderMagnet& m) {
          Fmt("%.5g", magnetics::DipoleMomentMagnitude(m)) + " A m^2";
 }
 
-std::string BoxLine(const sim::BoxSpec& b) {
-  return b.name + ": size " + Vec(b.size) + " m at " + Vec(b.pose.position) + " m, rpy " +
-         Vec(b.pose.rpy) + " rad, friction " + Fmt("%.3g", b.friction);
+std::string BoxLine(const sim::BarrierSpec& b) {
+  using Shape = sim::BarrierSpec::Shape;
+  std::string what;
+  switch (b.shape) {
+    case Shape::kBox: what = "box " + Vec(b.size) + " m"; break;
+    case Shape::kSphere: what = "sphere R " + Fmt("%.4g", b.radius * 1e3) + " mm"; break;
+    case Shape::kCylinder:
+      what = "cylinder R " + Fmt("%.4g", b.radius * 1e3) + " mm, L " + Fmt("%.4g", b.length * 1e3) + " mm";
+      break;
+    case Shape::kPlane: what = "plane (normal: its z)"; break;
+    case Shape::kHull:
+      what = b.mesh.empty() ? "hull of " + std::to_string(b.points.size()) + " points"
+                            : "hull of " + b.mesh + " x " + Fmt("%.4g", b.mesh_scale);
+      break;
+    case Shape::kMesh: what = "mesh " + b.mesh + " x " + Fmt("%.4g", b.mesh_scale); break;
+  }
+  return b.name + ": " + what + " at " + Vec(b.pose.position) + " m, rpy " + Vec(b.pose.rpy) +
+         " rad, friction " + Fmt("%.3g", b.friction);
 }
 
 std::string Summarize(const sim::Scene& scene) {
@@ -89,7 +104,7 @@ std::string Summarize(const sim::Scene& scene) {
     << "\n";
   o << "floor      " << BoxLine(scene.floor) << "\n";
   o << "barriers   " << scene.barriers.size() << "\n";
-  for (const sim::BoxSpec& b : scene.barriers) o << "           " << BoxLine(b) << "\n";
+  for (const sim::BarrierSpec& b : scene.barriers) o << "           " << BoxLine(b) << "\n";
   o << "physics    dt " << Fmt("%.4g", scene.physics.dt * 1e3) << " ms, gravity "
     << Vec(scene.physics.gravity) << " m/s^2, solver iterations " << scene.physics.solver_iterations
     << "\n";

@@ -38,3 +38,32 @@ PoseSpec PoseSpec::FromIsometry(const Eigen::Isometry3d& X) {
 }
 
 }  // namespace capsim::sim
+
+namespace capsim::sim {
+
+const char* BarrierShapeName(BarrierSpec::Shape shape) {
+  switch (shape) {
+    case BarrierSpec::Shape::kBox: return "box";
+    case BarrierSpec::Shape::kSphere: return "sphere";
+    case BarrierSpec::Shape::kCylinder: return "cylinder";
+    case BarrierSpec::Shape::kPlane: return "plane";
+    case BarrierSpec::Shape::kHull: return "hull";
+    case BarrierSpec::Shape::kMesh: return "mesh";
+  }
+  return "?";
+}
+
+}  // namespace capsim::sim
+
+namespace capsim::sim {
+
+BarrierSpec DefaultFloor() {
+  BarrierSpec floor;
+  floor.name = "floor";
+  floor.pose.position = Eigen::Vector3d(0, 0, -0.05);
+  floor.size = Eigen::Vector3d(2, 2, 0.1);
+  floor.friction = 0.3;
+  return floor;
+}
+
+}  // namespace capsim::sim

@@ -81,12 +81,30 @@ struct TetherSpec {
   Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();  // mesh units to m, per axis (as URDF scale)
 };
 
-struct BoxSpec {
+// A static body: the floor or a barrier. Its frame B is `pose`; the shape is fixed in it:
+//   box       centred on B, full extents `size` along Bx, By, Bz;
+//   sphere    centred on B, `radius`;
+//   cylinder  centred on B, axis Bz, `radius`, `length`;
+//   plane     through B's origin, Bz its outward normal: the half-space below it is solid;
+//   hull      the convex hull of `points` (m, in B), or of the vertices of `mesh`;
+//   mesh      the triangles of `mesh` (a static, concave surface; OBJ, STL, PLY, ...).
+// Mesh-file vertices are scaled by `mesh_scale` (m per file unit) before the pose is applied.
+struct BarrierSpec {
+  enum class Shape { kBox, kSphere, kCylinder, kPlane, kHull, kMesh };
   std::string name;
-  PoseSpec pose;                    // box centre
-  Eigen::Vector3d size = Eigen::Vector3d::Ones();  // full extents, m
+  Shape shape = Shape::kBox;
+  PoseSpec pose;
+  Eigen::Vector3d size = Eigen::Vector3d::Ones();  // box: full extents, m
+  double radius = 0;                // sphere, cylinder: m
+  double length = 0;                // cylinder: along Bz, m
+  std::vector<Eigen::Vector3d> points;  // hull: vertices in B, m
+  std::string mesh;                 // hull, mesh: the file (absolute after loading)
+  double mesh_scale = 1;            // m per mesh-file unit
   double friction = 0.3;
 };
+const char* BarrierShapeName(BarrierSpec::Shape shape);
+// The default floor: a box 2 m x 2 m x 0.1 m with its top face at z = 0, friction 0.3.
+BarrierSpec DefaultFloor();
 
 struct PhysicsSpec {
   double dt = 1e-3;                 // fixed step, s
@@ -237,9 +255,8 @@ struct Scene {
   CapsuleSpec capsule;
   TetherSpec tether;
   // Static ground box; default: 2 m x 2 m x 0.1 m with its top face at z = 0.
-  BoxSpec floor{"floor", PoseSpec{Eigen::Vector3d(0, 0, -0.05), Eigen::Vector3d::Zero()},
-                Eigen::Vector3d(2, 2, 0.1), 0.3};
-  std::vector<BoxSpec> barriers;    // static boxes
+  BarrierSpec floor = DefaultFloor();
+  std::vector<BarrierSpec> barriers;  // static bodies of any shape
   PhysicsSpec physics;
   MagneticsSpec magnetics;
   RunSpec run;

@@ -33,11 +33,26 @@ const std::vector<SceneKeyDoc>& SceneKeyDocs() {
        "Path (a string) of the arm's URDF file, relative to the scene's folder: six revolute joints up to an `epm` link, every mesh it names present.",
        "required"},
       // barriers
-      {"barriers", "-", "List of static boxes (plates, posts), each {name, pose, size, friction}.", "none"},
-      {"barriers[].friction", "1", "Coulomb friction coefficient of the box; a contact uses the smaller of the two bodies' coefficients."},
-      {"barriers[].name", "-", "Name of the box in logs and renders; unique among the floor and the barriers.", "barrier<index>"},
-      {"barriers[].pose", "m, rad", "Pose of the box centre in W."},
-      {"barriers[].size", "m", "Full extents of the box along its own x, y and z axes."},
+      {"barriers", "-",
+       "List of static bodies of any shape (plates, posts, lumens), each {name, shape, pose, its shape's keys, friction}. "
+       "The tether and the capsule touch them through the soft contacts, the arm and the EPM through Bullet's collision world.",
+       "none"},
+      {"barriers[].friction", "1", "Coulomb friction coefficient of the barrier; a contact uses the smaller of the two bodies' coefficients."},
+      {"barriers[].length", "m", "Cylinder: length along the barrier's own z (its axis).", "required"},
+      {"barriers[].mesh", "-",
+       "Hull or mesh: a mesh file (OBJ, STL, PLY, ... read with assimp) relative to the scene's folder. A mesh barrier's triangles are "
+       "one-sided: each pushes toward the side its counter-clockwise winding faces (the outside of a closed mesh; the inside of a lumen "
+       "whose triangles face its axis).",
+       "required for mesh"},
+      {"barriers[].mesh_scale", "m per file unit", "Hull or mesh: the file's vertices are multiplied by it before the pose applies (0.001 for a file in mm)."},
+      {"barriers[].name", "-", "Name of the barrier in logs and renders; unique among the floor and the barriers.", "barrier<index>"},
+      {"barriers[].points", "m", "Hull: at least 4 [x, y, z] points in the barrier's frame that span a volume; the barrier is their convex hull (instead of mesh)."},
+      {"barriers[].pose", "m, rad",
+       "Pose of the barrier's frame in W: the centre of a box, sphere or cylinder; a point on a plane (its z the outward normal, the "
+       "half-space below it solid); the frame of a hull's points or of a mesh file."},
+      {"barriers[].radius", "m", "Sphere or cylinder: the radius.", "required"},
+      {"barriers[].shape", "-", "box, sphere, cylinder, plane, hull or mesh; the keys of other shapes are errors."},
+      {"barriers[].size", "m", "Box: full extents along its own x, y and z axes."},
       // capsule
       {"capsule", "-", "The capsule: shell geometry, mass, magnet, friction, contact parameters and initial pose."},
       {"capsule.contact_damping", "N s/m", "Damping of each shell contact point of the soft contacts (physics.contact: soft; unused with bullet)."},
@@ -50,7 +65,7 @@ const std::vector<SceneKeyDoc>& SceneKeyDocs() {
       {"capsule.inertia", "kg m^2",
        "Principal moments of inertia about the centre of mass along the axes of C, each at most the sum of the other two; [0, 0, 0]: those of a solid capsule of capsule.mass."},
       {"capsule.initial", "m, rad",
-       "Pose X_WC of the capsule frame C at t = 0 (origin at the centre of mass, Cz = heading); the shell may not start inside the floor or a barrier.",
+       "Pose X_WC of the capsule frame C at t = 0 (origin at the centre of mass, Cz = heading); the shell may not start more than 0.1 mm inside the floor or a barrier.",
        "resting on the default floor, heading +x: {position: [0, 0, capsule.radius], rpy: [0, pi/2, 0]}"},
       {"capsule.length", "m", "Overall shell length including the rounded ends, along Cz; at least 2 x capsule.radius."},
       {"capsule.magnet", "-", "The capsule's axially magnetized cylinder magnet, magnetized along Cz; it must fit inside the shell."},
@@ -299,7 +314,8 @@ const std::vector<SceneKeyDoc>& SceneKeyDocs() {
 const std::map<std::string, std::string>& SceneKeyTypes() {
   static const std::map<std::string, std::string> types = {
       {"arm.joint_limits", "list of [lower, upper]"},
-      {"barriers", "list of boxes"},
+      {"barriers", "list of barriers"},
+      {"barriers[].points", "list of [x, y, z]"},
       {"control.max_joint_speed", "list of numbers"},
       {"control.posture.q_des", "list of numbers"},
       {"localization.sensors.hall.triplets", "list of 2 {position, rpy}"},

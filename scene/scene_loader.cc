@@ -37,7 +37,7 @@ YAML::Node NodeAt(const YAML::Node& root, const std::string& path) {
 }
 
 // Signed distance from point p (world) to a box: negative inside.
-double SignedDistanceToBox(const BoxSpec& box, const Eigen::Vector3d& p_WQ) {
+double SignedDistanceToBox(const BarrierSpec& box, const Eigen::Vector3d& p_WQ) {
   const Eigen::Vector3d p_BQ = box.pose.ToIsometry().inverse() * p_WQ;
   const Eigen::Vector3d q = p_BQ.cwiseAbs() - 0.5 * box.size;
   return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
@@ -45,7 +45,7 @@ double SignedDistanceToBox(const BoxSpec& box, const Eigen::Vector3d& p_WQ) {
 
 // Smallest signed distance from the capsule's axis segment to a box. The signed distance to a
 // convex set is convex, so along the segment it has one minimum: golden-section search finds it.
-double CapsuleAxisDistanceToBox(const CapsuleSpec& capsule, const BoxSpec& box) {
+double CapsuleAxisDistanceToBox(const CapsuleSpec& capsule, const BarrierSpec& box) {
   const Eigen::Isometry3d X_WC = capsule.initial.ToIsometry();
   const double half = 0.5 * capsule.length - capsule.radius;
   auto dist = [&](double s) {
@@ -69,10 +69,13 @@ double CapsuleAxisDistanceToBox(const CapsuleSpec& capsule, const BoxSpec& box) 
 void CheckAcrossSections(const SourceInfo& src, const YAML::Node& root, const Scene& scene) {
   // a start inside a box would be pushed out violently by the contact solver on the first step
   constexpr double kPenetrationTolerance = 1e-4;  // m; contact solvers settle at ~1e-5 m overlaps
-  std::vector<const BoxSpec*> boxes{&scene.floor};
-  for (const BoxSpec& b : scene.barriers) boxes.push_back(&b);
+  // boxes here; the other shapes are checked by the world that is built from them
+  // (sim::World: the first contact search)
+  std::vector<const BarrierSpec*> boxes{&scene.floor};
+  for (const BarrierSpec& b : scene.barriers)
+    if (b.shape == BarrierSpec::Shape::kBox) boxes.push_back(&b);
   const YAML::Node capsule_node = NodeAt(root, "capsule.initial");
-  for (const BoxSpec* box : boxes) {
+  for (const BarrierSpec* box : boxes) {
     const double gap = CapsuleAxisDistanceToBox(scene.capsule, *box) - scene.capsule.radius;
     if (gap < -kPenetrationTolerance) {
       src.Fail(capsule_node, "capsule.initial",
@@ -81,7 +84,7 @@ void CheckAcrossSections(const SourceInfo& src, const YAML::Node& root, const Sc
     }
   }
   const Eigen::Vector3d p_WRoot = scene.tether.anchor.position;
-  for (const BoxSpec* box : boxes) {
+  for (const BarrierSpec* box : boxes) {
     if (SignedDistanceToBox(*box, p_WRoot) < -kPenetrationTolerance) {
       src.Fail(NodeAt(root, "tether.anchor"), "tether.anchor",
                "the tether root lies inside '" + box->name + "'");

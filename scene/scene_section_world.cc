@@ -9,13 +9,70 @@ namespace {
 using scene_yaml::MapReader;
 using scene_yaml::Range;
 
-void ReadBox(MapReader& r, BoxSpec* box) {
+void ReadBox(MapReader& r, BarrierSpec* box) {
   r.Read("name", &box->name);
   r.Read("pose", &box->pose);
   r.Read("size", &box->size, Range::LeftOpen(0, 100));
   r.Read("friction", &box->friction, Range::Closed(0, 10));
   r.Finish();
   if (box->name.empty()) r.Fail("name", "expected a non-empty name");
+}
+
+// A barrier of any shape (scene/scene.h BarrierSpec). Keys of another shape are errors, not
+// ignored: a `radius` on a box would otherwise be a silent no-op.
+void ReadBarrier(MapReader& r, BarrierSpec* b) {
+  std::string shape = "box";
+  r.Read("shape", &shape);
+  using Shape = BarrierSpec::Shape;
+  const std::pair<const char*, Shape> shapes[] = {{"box", Shape::kBox},         {"sphere", Shape::kSphere},
+                                                  {"cylinder", Shape::kCylinder}, {"plane", Shape::kPlane},
+                                                  {"hull", Shape::kHull},       {"mesh", Shape::kMesh}};
+  bool known = false;
+  for (const auto& [name, value] : shapes) {
+    if (shape == name) b->shape = value, known = true;
+  }
+  if (!known) r.Fail("shape", "expected box, sphere, cylinder, plane, hull or mesh, got '" + shape + "'");
+  auto only = [&](const char* key, bool allowed, const char* shapes_with_it) {
+    if (!allowed && r.Has(key))
+      r.Fail(key, "not a key of a " + shape + " barrier (only of " + shapes_with_it + ")");
+  };
+  const Shape s = b->shape;
+  only("size", s == Shape::kBox, "box");
+  only("radius", s == Shape::kSphere || s == Shape::kCylinder, "sphere, cylinder");
+  only("length", s == Shape::kCylinder, "cylinder");
+  only("points", s == Shape::kHull, "hull");
+  only("mesh", s == Shape::kHull || s == Shape::kMesh, "hull, mesh");
+  only("mesh_scale", s == Shape::kHull || s == Shape::kMesh, "hull, mesh");
+  r.Read("name", &b->name);
+  r.Read("pose", &b->pose);
+  r.Read("size", &b->size, Range::LeftOpen(0, 100));
+  if (s == Shape::kSphere || s == Shape::kCylinder) {
+    r.Require("radius", "the radius in m, > 0");
+    r.Read("radius", &b->radius, Range::LeftOpen(0, 100));
+  }
+  if (s == Shape::kCylinder) {
+    r.Require("length", "the length along the barrier's z in m, > 0");
+    r.Read("length", &b->length, Range::LeftOpen(0, 100));
+  }
+  if (s == Shape::kHull) {
+    const YAML::Node points = r.Get("points");
+    if (points.IsDefined() == r.Has("mesh"))
+      r.Fail(points.IsDefined() ? "points" : "shape", "a hull needs exactly one of points (inline) or mesh (a file)");
+    if (points.IsDefined()) {
+      if (!points.IsSequence() || points.size() < 4)
+        r.src().Fail(points, r.KeyPath("points"), "expected a list of at least 4 [x, y, z] points (m), got " + scene_yaml::Describe(points));
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        const Eigen::VectorXd v = scene_yaml::ReadVector(r.src(), points[i], scene_yaml::Index(r.KeyPath("points"), i), 3, Range::Closed(-100, 100));
+        b->points.emplace_back(v[0], v[1], v[2]);
+      }
+    }
+  }
+  if (s == Shape::kMesh) r.Require("mesh", "a mesh file (OBJ, STL, PLY, ...) relative to the scene");
+  r.ReadFile("mesh", &b->mesh, "the barrier's mesh");
+  r.Read("mesh_scale", &b->mesh_scale, Range::LeftOpen(0, 1000));
+  r.Read("friction", &b->friction, Range::Closed(0, 10));
+  r.Finish();
+  if (b->name.empty()) r.Fail("name", "expected a non-empty name");
 }
 
 }  // namespace
@@ -30,15 +87,15 @@ void ParseBarriersSection(const scene_yaml::SourceInfo& src, const YAML::Node& n
   scene->barriers.clear();
   if (!node.IsDefined() || node.IsNull()) return;
   if (!node.IsSequence()) {
-    src.Fail(node, "barriers", "expected a list of boxes ({name, pose, size, friction}), got " +
+    src.Fail(node, "barriers", "expected a list of barriers ({name, shape, pose, size, friction}), got " +
                                    scene_yaml::Describe(node));
   }
   std::set<std::string> names{scene->floor.name};
   for (std::size_t i = 0; i < node.size(); ++i) {
-    BoxSpec box;
+    BarrierSpec box;
     box.name = "barrier" + std::to_string(i);
     MapReader r(src, node[i], scene_yaml::Index("barriers", i));
-    ReadBox(r, &box);
+    ReadBarrier(r, &box);
     // names identify bodies in logs and renders
     if (!names.insert(box.name).second) {
       r.Fail("name", "expected a unique name, '" + box.name + "' is already used");

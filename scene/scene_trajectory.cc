@@ -36,13 +36,13 @@ std::string ForEachPathPoint(const controller::Trajectory& trajectory, F f) {
   return "";
 }
 
-bool InFootprint(const BoxSpec& box, const Eigen::Vector3d& p) {
+bool InFootprint(const BarrierSpec& box, const Eigen::Vector3d& p) {
   const Eigen::Vector3d local = box.pose.ToIsometry().inverse() * p;
   return std::abs(local.x()) <= 0.5 * box.size.x() && std::abs(local.y()) <= 0.5 * box.size.y();
 }
 
 // Lowest world z of a box (its eight corners).
-double Underside(const BoxSpec& box) {
+double Underside(const BarrierSpec& box) {
   const Eigen::Isometry3d X = box.pose.ToIsometry();
   double z = HUGE_VAL;
   for (int c = 0; c < 8; ++c) {
@@ -96,18 +96,23 @@ std::unique_ptr<controller::Trajectory> MakeSceneTrajectory(const TrajectorySpec
 
 std::string CheckPathOnBarrier(const Scene& scene, const controller::Trajectory& trajectory) {
   const double path_z = trajectory.Sample(trajectory.start_time()).p_des.z();
-  std::vector<const BoxSpec*> supports;
-  for (const BoxSpec& b : scene.barriers) {
+  std::vector<const BarrierSpec*> supports;
+  for (const BarrierSpec& b : scene.barriers) {
+    // a footprint is a box's: a path along a lumen or past a post of another shape is the
+    // scene's to get right (the run reports where the capsule went)
+    if (b.shape != BarrierSpec::Shape::kBox) return "";
+  }
+  for (const BarrierSpec& b : scene.barriers) {
     // a barrier the capsule can be pressed against from below (1 mm of slack for rounding)
     if (Underside(b) >= path_z - 1e-3) supports.push_back(&b);
   }
   if (supports.empty()) supports.push_back(&scene.floor);
   return ForEachPathPoint(trajectory, [&](double s, const controller::TrajectorySample& sample) {
-    for (const BoxSpec* b : supports) {
+    for (const BarrierSpec* b : supports) {
       if (InFootprint(*b, sample.p_des)) return std::string();
     }
     std::string names;
-    for (const BoxSpec* b : supports) names += (names.empty() ? "" : ", ") + b->name;
+    for (const BarrierSpec* b : supports) names += (names.empty() ? "" : ", ") + b->name;
     return "the path leaves the barrier: the point " + Point(sample.p_des) + " at s = " + Num(s) +
            " m lies outside the footprint of " + names;
   });

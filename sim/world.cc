@@ -22,6 +22,9 @@
 
 #include "tether/bullet_convert.h"
 #include "scene/scene_error.h"
+#include "scene/scene_yaml.h"
+#include "sim/barrier_shape.h"
+#include "tether/sphere_query.h"
 
 namespace capsim::sim {
 namespace {
@@ -42,7 +45,38 @@ btScalar MaxSpinningFriction(const btCollisionObject* a, const btCollisionObject
 }
 
 // The soft contacts' boxes: the floor, then the barriers in scene order.
-constexpr int kFirstBarrierBox = 1;
+constexpr int kFirstBarrier = 1;
+
+// The scene loader checks the capsule's start against boxes (scene/scene_loader.cc); here against
+// every other shape, through Bullet's narrowphase: the shell as spheres of its radius along its
+// axis (a pill: the shell contains it), 9 of them, 1/8 of the axis apart.
+void CheckCapsuleStartsOutside(const Scene& scene, const std::vector<tether::ContactObstacle>& obstacles,
+                               const std::string& where) {
+  constexpr double kPenetrationTolerance = 1e-4;  // m, as the loader's
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher(&config);
+  btDispatcherInfo info;
+  const Eigen::Isometry3d X_WC = scene.capsule.initial.ToIsometry();
+  const double half = std::max(0.0, 0.5 * scene.capsule.length - scene.capsule.radius);
+  std::vector<tether::SphereContact> hits;
+  for (std::size_t b = 0; b < obstacles.size(); ++b) {
+    if (obstacles[b].box) continue;
+    double depth = 0;
+    for (int k = 0; k <= 8; ++k) {
+      hits.clear();
+      tether::QuerySphere(&dispatcher, info, *obstacles[b].object, X_WC * Eigen::Vector3d(0, 0, (k / 4.0 - 1) * half),
+                          scene.capsule.radius, 0, 1, &hits,
+                          obstacles[b].triangle_normals_W.empty() ? nullptr : &obstacles[b].triangle_normals_W);
+      if (!hits.empty()) depth = std::max(depth, -hits[0].distance);
+    }
+    if (depth > kPenetrationTolerance) {
+      const std::string name = b == 0 ? scene.floor.name : scene.barriers[b - 1].name;
+      throw SceneError(where + ": capsule.initial: the capsule starts " + scene_yaml::FormatNumber(depth * 1e3) +
+                       " mm inside '" + name + "' (at most " + scene_yaml::FormatNumber(kPenetrationTolerance * 1e3) +
+                       " mm allowed)");
+    }
+  }
+}
 
 }  // namespace
 
@@ -52,7 +86,7 @@ struct World::Bullet {
   btDbvtBroadphase broadphase;
   btMultiBodyConstraintSolver solver;
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
-  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<BarrierShape> shapes;  // per statics
   std::vector<std::unique_ptr<btCollisionObject>> statics;
 };
 
@@ -97,32 +131,54 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
   info.m_solverMode &= ~SOLVER_RANDMIZE_ORDER;
   info.m_articulatedWarmstartingFactor = 1;
 
-  // static boxes; margins from the geometry (Bullet's default 4 cm rounds every edge by 4 cm).
+  // the floor and the barriers: Bullet shapes of any kind (sim/barrier_shape.h)
   world_box_.setEmpty();
-  auto add_box = [&](const BoxSpec& box, bool barrier) {
-    auto* shape = new btBoxShape(ToBullet(Eigen::Vector3d(0.5 * box.size)));
-    shape->setMargin(std::min(1e-3, 0.25 * box.size.minCoeff()));
-    bt_->shapes.emplace_back(shape);
+  std::vector<tether::ContactObstacle> obstacles;  // for the soft contacts, floor first
+  auto add_static = [&](const BarrierSpec& spec, const std::string& field, bool barrier) {
+    BarrierShape shape = MakeBarrierShape(spec, where + ": " + field);
     auto obj = std::make_unique<btCollisionObject>();
-    obj->setCollisionShape(shape);
-    const Eigen::Isometry3d X = box.pose.ToIsometry();
+    obj->setCollisionShape(shape.shape.get());
+    const Eigen::Isometry3d X = spec.pose.ToIsometry();
     obj->setWorldTransform(ToBullet(X));
-    obj->setFriction(box.friction);
+    obj->setFriction(spec.friction);
     obj->setRestitution(0);
     obj->setContactProcessingThreshold(options.contact_threshold);
     w->addCollisionObject(obj.get(), tether::kGroupStatic,
                           tether::kGroupTether | tether::kGroupCapsule | kGroupArm);
-    static_names_.push_back(box.name);
-    for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d corner((c & 1 ? 0.5 : -0.5) * box.size.x(), (c & 2 ? 0.5 : -0.5) * box.size.y(),
-                                   (c & 4 ? 0.5 : -0.5) * box.size.z());
-      world_box_.extend(X * corner);
+    static_names_.push_back(spec.name);
+    if (spec.shape != BarrierSpec::Shape::kPlane) {  // a plane has no bounds
+      btVector3 lo, hi;
+      shape.shape->getAabb(obj->getWorldTransform(), lo, hi);
+      world_box_.extend(ToEigen(lo));
+      world_box_.extend(ToEigen(hi));
     }
+    tether::ContactObstacle o;
+    o.object = std::shared_ptr<const btCollisionObject>(std::shared_ptr<void>(), obj.get());  // the world's
+    o.friction = spec.friction;
+    if (spec.shape == BarrierSpec::Shape::kBox) {
+      tether::ContactBox c;
+      c.X_WB = X;
+      c.half_extents = 0.5 * spec.size;
+      c.friction = spec.friction;
+      o.box = c;
+    } else if (spec.shape == BarrierSpec::Shape::kCylinder) {
+      tether::ContactCylinder c;
+      c.X_WB = X;
+      c.radius = spec.radius;
+      c.half_length = 0.5 * spec.length;
+      c.rounding = shape.shape->getMargin();
+      o.cylinder = c;
+    }
+    for (const Eigen::Vector3d& n : shape.triangle_normals_B) o.triangle_normals_W.push_back(X.linear() * n);
+    obstacles.push_back(o);
     if (barrier) barrier_objects_.push_back(obj.get());
     bt_->statics.push_back(std::move(obj));
+    bt_->shapes.push_back(std::move(shape));
   };
-  add_box(scene.floor, false);
-  for (const BoxSpec& b : scene.barriers) add_box(b, true);
+  add_static(scene.floor, "floor", false);
+  for (std::size_t i = 0; i < scene.barriers.size(); ++i)
+    add_static(scene.barriers[i], scene_yaml::Index("barriers", i), true);
+  CheckCapsuleStartsOutside(scene, obstacles, where);
   world_box_.extend(scene.capsule.initial.position);
   world_box_.extend(scene.tether.anchor.position);
   world_box_.min().array() -= options.world_margin;
@@ -155,15 +211,7 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
   to.tether_contact_damping = scene.tether.contact_damping;
   to.capsule_contact_stiffness = scene.capsule.contact_stiffness;
   to.capsule_contact_damping = scene.capsule.contact_damping;
-  auto contact_box = [](const BoxSpec& box) {
-    tether::ContactBox c;
-    c.X_WB = box.pose.ToIsometry();
-    c.half_extents = 0.5 * box.size;
-    c.friction = box.friction;
-    return c;
-  };
-  to.soft_contact_boxes.push_back(contact_box(scene.floor));  // index 0; barriers from kFirstBarrierBox
-  for (const BoxSpec& b : scene.barriers) to.soft_contact_boxes.push_back(contact_box(b));
+  to.soft_contact_obstacles = std::move(obstacles);  // index 0 the floor; barriers from kFirstBarrier
   std::string error;
   tether_ = tether::BuildTether(tp, &cb, scene.tether.anchor.ToIsometry(), to, &error);
   if (!tether_) throw SceneError(where + ": " + error);
@@ -388,15 +436,15 @@ Eigen::Vector3d World::ContactForceOn(const btCollisionObject* body_filter, bool
 Eigen::Vector3d World::BarrierContactForce() const {
   Eigen::Vector3d f = ContactForceOn(nullptr, true);
   if (const tether::SoftContacts* soft = tether_->soft_contacts())
-    for (int b = kFirstBarrierBox; b < static_cast<int>(soft->boxes().size()); ++b) f += soft->ForceOnBox(b);
+    for (int b = kFirstBarrier; b < static_cast<int>(soft->obstacles().size()); ++b) f += soft->ForceOnObstacle(b);
   return f;
 }
 Eigen::Vector3d World::CapsuleContactForce() const {
   if (const tether::SoftContacts* soft = tether_->soft_contacts()) {
     Eigen::Vector3d f = Eigen::Vector3d::Zero();
     if (tether_->capsule_contact_shape() < 0) return f;
-    for (int b = 0; b < static_cast<int>(soft->boxes().size()); ++b)
-      f += soft->ForceOnBox(b, tether_->capsule_contact_shape());
+    for (int b = 0; b < static_cast<int>(soft->obstacles().size()); ++b)
+      f += soft->ForceOnObstacle(b, tether_->capsule_contact_shape());
     return f;
   }
   return ContactForceOn(tether_->capsule_collider(), false);
@@ -427,7 +475,7 @@ double World::MaxBarrierPenetration() const {
       depth = std::max(depth, -static_cast<double>(manifold->getContactPoint(c).getDistance()));
   }
   if (const tether::SoftContacts* soft = tether_->soft_contacts())
-    for (int b = kFirstBarrierBox; b < static_cast<int>(soft->boxes().size()); ++b)
+    for (int b = kFirstBarrier; b < static_cast<int>(soft->obstacles().size()); ++b)
       depth = std::max(depth, soft->MaxPenetration(b));
   return depth;
 }

@@ -16,7 +16,7 @@ render::Color Rgb(double r, double g, double b) {
   return render::Color{static_cast<float>(r), static_cast<float>(g), static_cast<float>(b)};
 }
 
-render::DrawItem Box(const BoxSpec& box, render::Color color) {
+render::DrawItem Box(const BarrierSpec& box, render::Color color) {
   render::DrawItem item;
   item.geometry.kind = render::Geometry::Kind::kBox;
   item.geometry.size = box.size;
@@ -28,7 +28,7 @@ render::DrawItem Box(const BoxSpec& box, render::Color color) {
 // A barrier as its 12 edges (6 polylines: bottom and top loops, 4 uprights). The renderer has no
 // transparency, and solid barriers would hide what the videos are about: the capsule pressed
 // under the plate, the path and the trace in its plane, the tether between the posts.
-void AddBoxOutline(const BoxSpec& box, render::Color color, std::vector<render::Polyline>* out) {
+void AddBoxOutline(const BarrierSpec& box, render::Color color, std::vector<render::Polyline>* out) {
   const Eigen::Isometry3d X_WB = box.pose.ToIsometry();
   const Eigen::Vector3d h = 0.5 * box.size;
   auto corner = [&](int i) {  // bit 0: +x, bit 1: +y, bit 2: +z
@@ -125,7 +125,8 @@ RenderFrameBuilder::RenderFrameBuilder(const Scene& scene) : scene_(scene) {
     bounds_W_.extend(chain_.X_WA.translation());
     bounds_W_.extend(CalcEpmPose(chain_, scene.arm.q0).translation());
   }
-  for (const BoxSpec& b : scene.barriers) {
+  for (const BarrierSpec& b : scene.barriers) {
+    if (b.shape != BarrierSpec::Shape::kBox) continue;  // the other shapes are not drawn (yet)
     const Eigen::Vector3d c = b.pose.position, h = 0.5 * b.size;
     bounds_W_.extend(c - h);
     bounds_W_.extend(c + h);
@@ -144,7 +145,8 @@ render::RenderFrame RenderFrameBuilder::Build(const FrameState& state) {
   render::RenderFrame frame;
   // static geometry: the floor is drawn with a flat colour, barriers as grey-blue outlines
   frame.items.push_back(Box(scene_.floor, Rgb(0.30, 0.30, 0.32)));
-  for (const BoxSpec& b : scene_.barriers) AddBoxOutline(b, Rgb(0.55, 0.65, 0.80), &frame.polylines);
+  for (const BarrierSpec& b : scene_.barriers)
+    if (b.shape == BarrierSpec::Shape::kBox) AddBoxOutline(b, Rgb(0.55, 0.65, 0.80), &frame.polylines);
   if (urdf_ && state.q.size() == chain_.dof()) {
     const std::vector<Eigen::Isometry3d> X_WL = CalcUrdfLinkPoses(chain_, urdf_->links, state.q);
     for (std::size_t i = 0; i < urdf_->links.size(); ++i) {

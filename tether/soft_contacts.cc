@@ -2,12 +2,19 @@
 #include "tether/soft_contacts.h"
 #include "common/skew.h"
 #include "tether/bullet_convert.h"
+#include "tether/sphere_query.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
+
+#include <bullet/BulletCollision/BroadphaseCollision/btBroadphaseInterface.h>
+#include <bullet/BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
+#include <bullet/BulletCollision/CollisionDispatch/btCollisionWorld.h>
+#include <bullet/BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
+#include <bullet/BulletCollision/CollisionShapes/btBoxShape.h>
 
 namespace capsim::tether {
 namespace {
@@ -47,6 +54,34 @@ SphereBoxDistance DistanceSphereBoxInBox(const ContactBox& box, const Eigen::Iso
 
 SphereBoxDistance DistanceSphereBox(const ContactBox& box, const Eigen::Vector3d& centre_W, double radius) {
   return DistanceSphereBoxInBox(box, box.X_WB.inverse(Eigen::Isometry), centre_W, radius);
+}
+
+SphereBoxDistance DistanceSphereCylinder(const ContactCylinder& cylinder, const Eigen::Vector3d& centre_W,
+                                         double radius) {
+  const Eigen::Vector3d p = cylinder.X_WB.inverse(Eigen::Isometry) * centre_W;
+  const double a = cylinder.radius - cylinder.rounding, b = cylinder.half_length - cylinder.rounding;
+  const double rho = std::hypot(p.x(), p.y());
+  const Eigen::Vector3d radial = rho > 0 ? Eigen::Vector3d(p.x() / rho, p.y() / rho, 0) : Eigen::Vector3d::UnitX();
+  SphereBoxDistance out;
+  Eigen::Vector3d n_B, surface_B;
+  if (rho > a || std::abs(p.z()) > b) {
+    // outside the core: its nearest point, then out by the rounding
+    const Eigen::Vector3d q = std::min(rho, a) * radial + Eigen::Vector3d(0, 0, std::clamp(p.z(), -b, b));
+    const double d = (p - q).norm();
+    n_B = (p - q) / d;
+    out.distance = d - cylinder.rounding - radius;
+    surface_B = q + cylinder.rounding * n_B;
+  } else {
+    // inside the core: through the nearer of the side and the end face
+    const double side = a - rho, end = b - std::abs(p.z());
+    n_B = side < end ? radial : Eigen::Vector3d(0, 0, p.z() >= 0 ? 1.0 : -1.0);
+    const double depth = std::min(side, end) + cylinder.rounding;
+    out.distance = -depth - radius;
+    surface_B = p + depth * n_B;
+  }
+  out.normal_W = cylinder.X_WB.linear() * n_B;
+  out.surface_point_W = cylinder.X_WB * surface_B;
+  return out;
 }
 
 void BodyVelocities(const btMultiBody& body, std::vector<Eigen::Matrix<double, 6, 1>>* out) {
@@ -93,14 +128,46 @@ int SoftContacts::CandidateCount(const ContactShape& shape) {
                                                     : 5 * static_cast<int>(shape.centres_B.size());
 }
 
-SoftContacts::SoftContacts(std::vector<ContactShape> shapes, std::vector<ContactBox> boxes, int passes)
-    : shapes_(std::move(shapes)), boxes_(std::move(boxes)), max_passes_(passes) {
+// The queries' own dispatcher (Bullet's algorithms are chosen per pair of shape types; a small
+// pool: a query holds one algorithm and one manifold at a time).
+struct SoftContacts::Narrowphase {
+  static btDefaultCollisionConstructionInfo Pools() {
+    btDefaultCollisionConstructionInfo info;
+    info.m_defaultMaxPersistentManifoldPoolSize = 16;
+    info.m_defaultMaxCollisionAlgorithmPoolSize = 16;
+    return info;
+  }
+  btDefaultCollisionConfiguration config{Pools()};
+  btCollisionDispatcher dispatcher{&config};
+  btDispatcherInfo info;
+};
+
+ContactObstacle BoxObstacle(const ContactBox& box) {
+  struct Owned {
+    btBoxShape shape;
+    btCollisionObject object;
+    explicit Owned(const ContactBox& b) : shape(ToBullet(Eigen::Vector3d(b.half_extents))) {
+      shape.setMargin(0);
+      object.setCollisionShape(&shape);
+      object.setWorldTransform(ToBullet(b.X_WB));
+    }
+  };
+  auto owned = std::make_shared<Owned>(box);
+  ContactObstacle o;
+  o.object = std::shared_ptr<const btCollisionObject>(owned, &owned->object);
+  o.friction = box.friction;
+  o.box = box;
+  return o;
+}
+
+SoftContacts::SoftContacts(std::vector<ContactShape> shapes, std::vector<ContactObstacle> obstacles, int passes)
+    : shapes_(std::move(shapes)), obstacles_(std::move(obstacles)), max_passes_(passes) {
   if (passes < 1 || passes > kMaxPasses)
     throw std::invalid_argument("SoftContacts: expected 1 to " + std::to_string(kMaxPasses) + " friction passes, got " + std::to_string(passes));
   int keys = 0;
   for (const ContactShape& shape : shapes_) {
     key_offset_.push_back(keys);
-    keys += CandidateCount(shape) * static_cast<int>(boxes_.size());
+    keys += CandidateCount(shape) * static_cast<int>(obstacles_.size()) * kPointsPerPair;
   }
   bristles_.assign(keys, Bristle{});
   for (const ContactShape& shape : shapes_) {
@@ -108,40 +175,159 @@ SoftContacts::SoftContacts(std::vector<ContactShape> shapes, std::vector<Contact
     for (const Eigen::Vector3d& c : shape.centres_B) reach = std::max(reach, c.norm() + shape.rim_radius);
     shape_reach_.push_back(reach + shape.radius);
   }
-  for (const ContactBox& box : boxes_) {
-    box_reach_.push_back(box.half_extents.norm());
-    box_inverse_.push_back(box.X_WB.inverse(Eigen::Isometry));
+  for (std::size_t b = 0; b < obstacles_.size(); ++b) {
+    const ContactObstacle& o = obstacles_[b];
+    if (!o.object || !o.object->getCollisionShape())
+      throw std::invalid_argument("SoftContacts: obstacle " + std::to_string(b) + " has no collision object");
+    obstacle_index_[o.object.get()] = static_cast<int>(b);
+    btVector3 lo, hi;
+    o.object->getCollisionShape()->getAabb(o.object->getWorldTransform(), lo, hi);
+    bounds_W_.emplace_back(ToEigen(lo), ToEigen(hi));
+    if (o.box) {
+      box_reach_.push_back(o.box->half_extents.norm());
+      box_inverse_.push_back(o.box->X_WB.inverse(Eigen::Isometry));
+    } else if (o.cylinder) {
+      box_reach_.push_back(std::numeric_limits<double>::infinity());
+      box_inverse_.push_back(Eigen::Isometry3d::Identity());
+    } else {
+      box_reach_.push_back(std::numeric_limits<double>::infinity());
+      box_inverse_.push_back(Eigen::Isometry3d::Identity());
+      if (!narrowphase_) narrowphase_ = std::make_unique<Narrowphase>();
+    }
   }
+}
+
+SoftContacts::~SoftContacts() = default;
+
+void SoftContacts::SetCollisionWorld(const btCollisionWorld* world) { world_ = world; }
+
+int SoftContacts::Key(int shape_index, int candidate, int obstacle, int rank) const {
+  const int nb = static_cast<int>(obstacles_.size());
+  return key_offset_[shape_index] + (candidate * nb + obstacle) * kPointsPerPair + rank;
+}
+
+void SoftContacts::NearObstacles(const Eigen::Vector3d& centre_W, double radius, std::vector<int>* out) const {
+  out->clear();
+  const Eigen::AlignedBox3d query(centre_W.array() - radius, centre_W.array() + radius);
+  if (world_) {
+    // Bullet's broadphase: every proxy whose bounds meet the query box; those of our obstacles
+    struct Collect : btBroadphaseAabbCallback {
+      const std::unordered_map<const btCollisionObject*, int>* index;
+      std::vector<int>* out;
+      bool process(const btBroadphaseProxy* proxy) override {
+        const auto it = index->find(static_cast<const btCollisionObject*>(proxy->m_clientObject));
+        if (it != index->end()) out->push_back(it->second);
+        return true;
+      }
+    } collect;
+    collect.index = &obstacle_index_;
+    collect.out = out;
+    const_cast<btCollisionWorld*>(world_)->getBroadphase()->aabbTest(ToBullet(Eigen::Vector3d(query.min())),
+                                                                    ToBullet(Eigen::Vector3d(query.max())), collect);
+    std::sort(out->begin(), out->end());
+    // obstacles not in that world (none, when the world built them): by their bounds
+    for (std::size_t b = 0; b < obstacles_.size(); ++b) {
+      if (!obstacles_[b].object->getBroadphaseHandle() && bounds_W_[b].intersects(query))
+        out->insert(std::lower_bound(out->begin(), out->end(), static_cast<int>(b)), static_cast<int>(b));
+    }
+    return;
+  }
+  for (std::size_t b = 0; b < obstacles_.size(); ++b)
+    if (bounds_W_[b].intersects(query)) out->push_back(static_cast<int>(b));
 }
 
 void SoftContacts::Candidates(const ContactShape& shape, const Eigen::Isometry3d& X_WB, int box_index,
                               std::vector<Eigen::Vector3d>* centres_W) const {
-  const ContactBox& box = boxes_[box_index];
-  const Eigen::Isometry3d& X_BW = box_inverse_[box_index];
   centres_W->clear();
   if (shape.kind == ContactShape::Kind::kSpheres) {
     for (const Eigen::Vector3d& c : shape.centres_B) centres_W->push_back(X_WB * c);
     return;
   }
-  // rounded cylinder: per rim, the rim point deepest toward the box (against the box's normal at
+  const Eigen::Vector3d axis_W = X_WB.linear() * shape.axis_B;
+  for (const Eigen::Vector3d& c_B : shape.centres_B) {
+    const Eigen::Vector3d c = X_WB * c_B;
+    RimPoints(shape, axis_W, c, ClosedFormDistance(box_index, c, 0).normal_W, centres_W);
+  }
+}
+
+SphereBoxDistance SoftContacts::ClosedFormDistance(int b, const Eigen::Vector3d& centre_W, double radius,
+                                                   double skip_beyond) const {
+  const ContactObstacle& o = obstacles_[b];
+  if (o.box) return DistanceSphereBoxInBox(*o.box, box_inverse_[b], centre_W, radius, skip_beyond);
+  return DistanceSphereCylinder(*o.cylinder, centre_W, radius);
+}
+
+void SoftContacts::RimPoints(const ContactShape& shape, const Eigen::Vector3d& axis_W,
+                             const Eigen::Vector3d& c, const Eigen::Vector3d& n,
+                             std::vector<Eigen::Vector3d>* points_W) {
+  // rounded cylinder: per rim, the rim point deepest toward the obstacle (against its normal n at
   // the rim centre), and four fixed rim points used only when the axis is within 30 deg of that
   // normal (standing on an end face, where the deepest rim point is ill-defined); unused slots
   // are placed far away so that every candidate keeps its key.
-  const Eigen::Vector3d axis_W = X_WB.linear() * shape.axis_B;
-  Eigen::Vector3d e1 = axis_W.unitOrthogonal(), e2 = axis_W.cross(e1);
-  for (const Eigen::Vector3d& c_B : shape.centres_B) {
-    const Eigen::Vector3d c = X_WB * c_B;
-    const Eigen::Vector3d n = DistanceSphereBoxInBox(box, X_BW, c, 0).normal_W;
-    const Eigen::Vector3d n_perp = n - axis_W * axis_W.dot(n);
-    const double s = n_perp.norm();
-    const Eigen::Vector3d far = c + 1e6 * n;
-    centres_W->push_back(s > 1e-9 ? Eigen::Vector3d(c - shape.rim_radius * n_perp / s) : far);
-    const bool on_end = s < 0.5;  // sin(angle between axis and normal) < 0.5: within 30 deg
-    for (int q = 0; q < 4; ++q) {
-      const double a = 0.5 * M_PI * q;
-      centres_W->push_back(on_end ? Eigen::Vector3d(c + shape.rim_radius * (std::cos(a) * e1 + std::sin(a) * e2)) : far);
-    }
+  const Eigen::Vector3d e1 = axis_W.unitOrthogonal(), e2 = axis_W.cross(e1);
+  const Eigen::Vector3d n_perp = n - axis_W * axis_W.dot(n);
+  const double s = n_perp.norm();
+  const Eigen::Vector3d far = c + 1e6 * n;
+  points_W->push_back(s > 1e-9 ? Eigen::Vector3d(c - shape.rim_radius * n_perp / s) : far);
+  const bool on_end = s < 0.5;  // sin(angle between axis and normal) < 0.5: within 30 deg
+  for (int q = 0; q < 4; ++q) {
+    const double a = 0.5 * M_PI * q;
+    points_W->push_back(on_end ? Eigen::Vector3d(c + shape.rim_radius * (std::cos(a) * e1 + std::sin(a) * e2)) : far);
   }
+}
+
+void SoftContacts::QueryObstacle(int si, const Eigen::Isometry3d& X_WB, int b, double skip_beyond,
+                                 std::vector<Candidate>* out) {
+  out->clear();
+  const ContactShape& shape = shapes_[si];
+  const btCollisionObject& object = *obstacles_[b].object;
+  thread_local std::vector<SphereContact> hits, rims;
+  auto query = [&](const Eigen::Vector3d& centre, double radius, std::vector<SphereContact>* found) {
+    found->clear();
+    QuerySphere(&narrowphase_->dispatcher, narrowphase_->info, object, centre, radius, skip_beyond,
+                kPointsPerPair, found,
+                obstacles_[b].triangle_normals_W.empty() ? nullptr : &obstacles_[b].triangle_normals_W);
+  };
+  auto add = [&](int candidate, int rank, const Eigen::Vector3d& centre, const SphereContact& hit) {
+    Candidate c;
+    c.key = Key(si, candidate, b, rank);
+    c.centre_W = centre;
+    c.distance = hit.distance;
+    c.normal_W = hit.normal_W;
+    c.surface_point_W = hit.point_W;
+    out->push_back(c);
+  };
+  if (shape.kind == ContactShape::Kind::kSpheres) {
+    for (std::size_t j = 0; j < shape.centres_B.size(); ++j) {
+      const Eigen::Vector3d centre = X_WB * shape.centres_B[j];
+      query(centre, shape.radius, &hits);
+      for (std::size_t k = 0; k < hits.size(); ++k) add(static_cast<int>(j), static_cast<int>(k), centre, hits[k]);
+    }
+    return;
+  }
+  // rounded cylinder: the obstacle's normals near each rim (the rim's bounding sphere), and per
+  // normal the rim points toward it; of each point's contacts the one along that normal
+  const Eigen::Vector3d axis_W = X_WB.linear() * shape.axis_B;
+  std::vector<Eigen::Vector3d> points;
+  for (std::size_t i = 0; i < shape.centres_B.size(); ++i) {
+    const Eigen::Vector3d c = X_WB * shape.centres_B[i];
+    query(c, shape.rim_radius + shape.radius, &rims);
+    const std::vector<SphereContact> normals = rims;
+    for (std::size_t k = 0; k < normals.size(); ++k) {
+      points.clear();
+      RimPoints(shape, axis_W, c, normals[k].normal_W, &points);
+      for (std::size_t q = 0; q < points.size(); ++q) {
+        if ((points[q] - c).norm() > 2 * shape.rim_radius + 1) continue;  // an unused slot
+        query(points[q], shape.radius, &hits);
+        const SphereContact* best = nullptr;
+        for (const SphereContact& h : hits)
+          if (h.normal_W.dot(normals[k].normal_W) > 0.70710678118654752 &&
+              (!best || h.normal_W.dot(normals[k].normal_W) > best->normal_W.dot(normals[k].normal_W)))
+            best = &h;
+        if (best) add(static_cast<int>(5 * i + q), static_cast<int>(k), points[q], *best);
+      }
+    }
+  }  std::sort(out->begin(), out->end(), [](const Candidate& x, const Candidate& y) { return x.key < y.key; });
 }
 
 void SoftContacts::Begin(const btMultiBody& body, double h,
@@ -151,7 +337,7 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
   forces_current_ = false;
   active_.clear();
   BodyVelocities(body, &velocities_);  // also for the whole step's solve (body_velocities)
-  const int nb = static_cast<int>(boxes_.size());
+  const int nb = static_cast<int>(obstacles_.size());
   if (nb == 0) return;
   for (size_t si = 0; si < shapes_.size(); ++si) {
     const ContactShape& shape = shapes_[si];
@@ -175,30 +361,61 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
     // no point of the shape approaches anything faster than this within the step
     const double travel = h * (v_free.norm() + w_free.norm() * shape_reach_[si]);
     const double reach = shape_reach_[si] + travel;
-    // a point farther from a box than it can travel is not a contact (with a margin over round-off:
-    // the exact test below decides every pair it keeps)
+    // a point farther from an obstacle than it can travel is not a contact (with a margin over
+    // round-off: the exact test below decides every pair it keeps)
     const double skip_beyond = 1e-9 + (1 + 1e-9) * travel;
+    NearObstacles(X_WB.translation(), reach * (1 + 1e-9) + 1e-9, &near_);
+    auto forget = [&](int b) {  // no contact of this shape with obstacle b in this step
+      for (int j = 0; j < count; ++j)
+        for (int r = 0; r < kPointsPerPair; ++r) bristles_[Key(static_cast<int>(si), j, b, r)].touching = false;
+    };
+    std::size_t next_near = 0;
     for (int b = 0; b < nb; ++b) {
-      // cull: the body's bounding sphere (about its COM, grown by what it can travel this step)
-      // misses the box's bounding sphere, or the box itself
-      const Eigen::Vector3d com_B = box_inverse_[b] * X_WB.translation();
-      if ((boxes_[b].X_WB.translation() - X_WB.translation()).norm() > reach + box_reach_[b] ||
-          (com_B.cwiseAbs() - boxes_[b].half_extents).cwiseMax(0.0).norm() > reach) {
-        for (int j = 0; j < count; ++j) bristles_[key_offset_[si] + j * nb + b].touching = false;
+      const bool near = next_near < near_.size() && near_[next_near] == b;
+      if (near) ++next_near;
+      const ContactObstacle& obstacle = obstacles_[b];
+      if (!near) {
+        forget(b);
         continue;
       }
-      if (per_box) Candidates(shape, X_WB, b, &centres_);
-      for (int j = 0; j < count; ++j) {
-        const int key = key_offset_[si] + j * nb + b;
-        const SphereBoxDistance d =
-            DistanceSphereBoxInBox(boxes_[b], box_inverse_[b], centres_[j], shape.radius, skip_beyond);
-        if (d.distance > skip_beyond) {
-          bristles_[key].touching = false;
-          continue;
+      candidates_.clear();
+      if (obstacle.box || obstacle.cylinder) {
+        // cull: the body's bounding sphere (about its COM, grown by what it can travel this step)
+        // misses the box's bounding sphere, or the box itself
+        if (obstacle.box) {
+          const ContactBox& box = *obstacle.box;
+          const Eigen::Vector3d com_B = box_inverse_[b] * X_WB.translation();
+          if ((box.X_WB.translation() - X_WB.translation()).norm() > reach + box_reach_[b] ||
+              (com_B.cwiseAbs() - box.half_extents).cwiseMax(0.0).norm() > reach) {
+            forget(b);
+            continue;
+          }
         }
+        if (per_box) Candidates(shape, X_WB, b, &centres_);
+        for (int j = 0; j < count; ++j) {
+          const SphereBoxDistance d = ClosedFormDistance(b, centres_[j], shape.radius, skip_beyond);
+          if (d.distance > skip_beyond) {
+            bristles_[Key(static_cast<int>(si), j, b, 0)].touching = false;
+            continue;
+          }
+          candidates_.push_back({Key(static_cast<int>(si), j, b, 0), centres_[j], d.distance, d.normal_W, d.surface_point_W});
+        }
+      } else {
+        // Bullet's narrowphase; the keys it does not return are not touching
+        QueryObstacle(static_cast<int>(si), X_WB, b, skip_beyond, &candidates_);
+        std::size_t next = 0;
+        for (int j = 0; j < count; ++j)
+          for (int r = 0; r < kPointsPerPair; ++r) {
+            const int key = Key(static_cast<int>(si), j, b, r);
+            if (next < candidates_.size() && candidates_[next].key == key) ++next;
+            else bristles_[key].touching = false;
+          }
+      }
+      for (const Candidate& d : candidates_) {
+        const int key = d.key;
         Bristle& bristle = bristles_[key];
         // touching, or (speculative) closing the gap within this step at the unconstrained speed
-        const Eigen::Vector3d r = (shape.rolls ? d.surface_point_W : centres_[j]) - X_WB.translation();
+        const Eigen::Vector3d r = (shape.rolls ? d.surface_point_W : d.centre_W) - X_WB.translation();
         const Eigen::Vector3d v_p = v_W + w_W.cross(r);
         const Eigen::Vector3d v_p_free = free_acceleration ? Eigen::Vector3d(v_free + w_free.cross(r)) : v_p;
         if (!(d.distance < 0) && !(d.distance < -h * d.normal_W.dot(v_p_free))) {
@@ -224,7 +441,7 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
         a.delta = a.speculative ? 0.0 : -d.distance;
         a.k = shape.stiffness;
         a.c = shape.damping;
-        a.mu = std::min(shape.friction, boxes_[b].friction);
+        a.mu = std::min(shape.friction, obstacle.friction);
         const bool fresh = !bristle.touching;
         if (fresh) {
           bristle.touching = true;
@@ -422,7 +639,7 @@ int SoftContacts::ActiveContacts() const {
   return count;
 }
 
-Eigen::Vector3d SoftContacts::ForceOnBox(int box, int shape) const {
+Eigen::Vector3d SoftContacts::ForceOnObstacle(int box, int shape) const {
   Eigen::Vector3d f = Eigen::Vector3d::Zero();
   for (const Active& a : active_)
     if (a.box == box && (shape < 0 || a.shape == shape)) f -= a.force;

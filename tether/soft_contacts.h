@@ -1,6 +1,15 @@
 #pragma once
-// Soft (compliant) contacts of the tether links and the capsule with static boxes, solved inside
-// the tether's backward-Euler step in O(links): no solver rows.
+// Soft (compliant) contacts of the tether links and the capsule with static obstacles of any shape
+// Bullet has (box, sphere, cylinder, plane, convex hull, triangle mesh), solved inside the
+// tether's backward-Euler step in O(links): no solver rows.
+//
+// Finding the contacts. Bullet's broadphase (the collision world's, when one is set) gives the
+// obstacles whose bounds meet each body's bounding sphere grown by what it can travel in the step;
+// Bullet's narrowphase (tether/sphere_query.h) gives each contact sphere's distance, normal and
+// point on every such obstacle, with a mesh's triangles from its BVH. A box is the exception: its
+// sphere distance is the closed form DistanceSphereBox below, equal to Bullet's sphere-box
+// algorithm on its faces (Bullet's box rounds its edges by the shape margin; ours are sharp) and
+// several times faster (tests/tether/sphere_query_test.cc, bench/contact_query_bench.cc).
 //
 // Why. Bullet's multibody contact rows each cost O(dofs) to build and to apply per iteration, so a
 // tether lying on the floor costs O(links^2) per step (about 1.3 ms at 40 links). And the rows
@@ -16,7 +25,7 @@
 // two rims of a rounded cylinder (the flat-ended capsule shell: per rim the point of the rim circle
 // deepest toward the box, plus four fixed rim points when the axis is within 30 deg of the box
 // normal, each a sphere of the rounding radius). A sphere that penetrates a box by delta > 0 along
-// the box's outward normal n gets, at its deepest point p, the force of an isotropic spring-damper
+// the obstacle's outward normal n gets, at its deepest point p, the force of an isotropic spring-damper
 //   f = k (delta n - s) - c v_p,
 // with s the tangential "bristle" stretch: the integral of the contact point's tangential material
 // velocity since the contact began (stick), until the tangential part exceeds the Coulomb cone
@@ -64,10 +73,17 @@
 // gives friction above the cone for that step: bounded, one step long.
 // A resting tether sinks by its weight per length / stiffness (0.49 N/m / 1e5 N/m^2 = 5 um at the
 // defaults) and does not creep while it sticks (the bristle holds it).
+#include <limits>
+#include <memory>
+#include <optional>
+#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Geometry>
 #include <bullet/BulletDynamics/Featherstone/btMultiBody.h>
+
+class btCollisionObject;
+class btCollisionWorld;
 
 #include "tether/articulated_solve.h"
 
@@ -78,6 +94,29 @@ struct ContactBox {
   Eigen::Vector3d half_extents = Eigen::Vector3d::Ones();   // m
   double friction = 0.3;                                    // Coulomb coefficient
 };
+
+// A cylinder along its Bz, its rims rounded by `rounding` (Bullet's cylinder with that margin).
+struct ContactCylinder {
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();  // centre and axes
+  double radius = 0, half_length = 0, rounding = 0;         // m
+};
+
+// A static body the contacts touch: its Bullet collision object (shape and pose), its friction,
+// and for a box or a cylinder its closed form (below). Bullet's GJK, which it would use for a
+// sphere against a cylinder, stops 7 um and 1.3 deg short of the exact point on the curved side of
+// a 20 mm cylinder (tests/tether/sphere_query_test.cc): the closed form is exact.
+struct ContactObstacle {
+  std::shared_ptr<const btCollisionObject> object;
+  double friction = 0.3;
+  std::optional<ContactBox> box;
+  std::optional<ContactCylinder> cylinder;
+  // a triangle mesh: each triangle's normal in W (its counter-clockwise winding), which makes it
+  // one-sided (tether/sphere_query.h); empty: two-sided
+  std::vector<Eigen::Vector3d> triangle_normals_W;
+};
+// A box as an obstacle that owns its Bullet shape and object (tests, tools; the world's boxes are
+// its own collision objects).
+ContactObstacle BoxObstacle(const ContactBox& box);
 
 // The contact points of one body (a multibody link, -1: the base) and their spring-damper.
 struct ContactShape {
@@ -117,6 +156,10 @@ struct SphereBoxDistance {
   Eigen::Vector3d surface_point_W = Eigen::Vector3d::Zero();
 };
 SphereBoxDistance DistanceSphereBox(const ContactBox& box, const Eigen::Vector3d& centre_W, double radius);
+// The same for a rounded cylinder: exact (the core cylinder of radius - rounding and
+// half_length - rounding, grown by the rounding).
+SphereBoxDistance DistanceSphereCylinder(const ContactCylinder& cylinder, const Eigen::Vector3d& centre_W,
+                                         double radius);
 
 // Spatial velocity (omega, v of the COM, world axes) of every body of `body`, index link + 1
 // (0 = the base), from its current velocity vector.
@@ -131,7 +174,11 @@ class SoftContacts {
 
   // passes: solves per step at most, 1..kMaxPasses (1: lagged friction, see above); else throws
   // std::invalid_argument.
-  SoftContacts(std::vector<ContactShape> shapes, std::vector<ContactBox> boxes, int passes = 1);
+  SoftContacts(std::vector<ContactShape> shapes, std::vector<ContactObstacle> obstacles, int passes = 1);
+  ~SoftContacts();
+  // Obstacles in this collision world are found by its broadphase; without one (or for an
+  // obstacle not in it), by their bounds, one by one. The world must outlive this.
+  void SetCollisionWorld(const btCollisionWorld* world);
 
   // Start of a step h (positions cached by forwardKinematics; velocities v_free after Bullet's
   // pass, or the start-of-step v for the whole step, where the solve adds the rest): finds the
@@ -151,13 +198,13 @@ class SoftContacts {
 
   // Reporting, as of the last Commit. shape < 0: every shape.
   int ActiveContacts() const;                                 // contacts that carried a force
-  Eigen::Vector3d ForceOnBox(int box, int shape = -1) const;  // N, exerted by the bodies on box
-  double MaxPenetration(int box, int shape = -1) const;       // m, deepest point into box (0: none)
+  Eigen::Vector3d ForceOnObstacle(int obstacle, int shape = -1) const;  // N, exerted by the bodies on it
+  double MaxPenetration(int obstacle, int shape = -1) const;  // m, deepest point into it (0: none)
   double ElasticEnergy() const;  // J, 1/2 k (delta^2 + |s|^2) summed, at the end of the last step
   int passes() const { return passes_; }                      // solves of the last step
   // Every body's (omega, v of the COM), world axes, index link + 1, as Begin read them.
   const std::vector<Eigen::Matrix<double, 6, 1>>& body_velocities() const { return velocities_; }
-  const std::vector<ContactBox>& boxes() const { return boxes_; }
+  const std::vector<ContactObstacle>& obstacles() const { return obstacles_; }
   const std::vector<ContactShape>& shapes() const { return shapes_; }
 
  private:
@@ -166,7 +213,7 @@ class SoftContacts {
     int key = 0;          // into bristles_
     int shape = 0;
     int link = 0;         // multibody link
-    int box = 0;
+    int box = 0;          // obstacle
     Mode mode = Mode::kStick;
     Eigen::Vector3d n, r, s, v_free;  // normal, p - COM, bristle, point velocity (W)
     double delta = 0, k = 0, c = 0, mu = 0;  // delta < 0: a gap (speculative)
@@ -185,8 +232,30 @@ class SoftContacts {
     bool sliding = false;      // the mode it ended the last step in
     double slide_damping = 0;  // and its damper, N s/m
   };
+  // A contact sphere near obstacle b: its key, centre and the obstacle's distance, normal, point.
+  struct Candidate {
+    int key = 0;
+    Eigen::Vector3d centre_W;
+    double distance = 0;
+    Eigen::Vector3d normal_W, surface_point_W;
+  };
+  // The contact spheres of a body of shape kSpheres (any obstacle) or of a rounded cylinder
+  // against a box or cylinder obstacle (its rim points depend on the obstacle's normal).
   void Candidates(const ContactShape& shape, const Eigen::Isometry3d& X_WB, int box_index,
                   std::vector<Eigen::Vector3d>* centres_W) const;
+  // The five rim points of one rim of centre c (see Candidates) toward normal n.
+  static void RimPoints(const ContactShape& shape, const Eigen::Vector3d& axis_W,
+                        const Eigen::Vector3d& c, const Eigen::Vector3d& n,
+                        std::vector<Eigen::Vector3d>* points_W);
+  // Bullet's narrowphase for a non-box obstacle: the candidates within skip_beyond.
+  void QueryObstacle(int shape_index, const Eigen::Isometry3d& X_WB, int obstacle, double skip_beyond,
+                     std::vector<Candidate>* out);
+  int Key(int shape_index, int candidate, int obstacle, int rank) const;
+  // The closed form of obstacle b (a box or a cylinder).
+  SphereBoxDistance ClosedFormDistance(int b, const Eigen::Vector3d& centre_W, double radius,
+                                       double skip_beyond = std::numeric_limits<double>::infinity()) const;
+  // Obstacles whose bounds meet the sphere (centre, radius), ascending: the broadphase's answer.
+  void NearObstacles(const Eigen::Vector3d& centre_W, double radius, std::vector<int>* out) const;
   static int CandidateCount(const ContactShape& shape);
   Eigen::Matrix3d Impedance(const Active& a) const;  // D of the current mode
   // The mode and slide damper a contact's end-of-step force and velocity (force, v_end) ask for,
@@ -196,11 +265,20 @@ class SoftContacts {
   bool Reclassify(const Active& a, Mode* mode, double* damper, bool exact = false) const;
   Eigen::Vector3d EndForce(const Active& c, const ArticulatedSolver& solver, Eigen::Vector3d* v_end) const;
 
+  // contacts kept per (contact sphere, obstacle): a mesh touched at a corner of two walls gives two
+  static constexpr int kPointsPerPair = 2;
   std::vector<ContactShape> shapes_;
-  std::vector<ContactBox> boxes_;
+  std::vector<ContactObstacle> obstacles_;
   std::vector<int> key_offset_;  // per shape, into bristles_
   std::vector<double> shape_reach_, box_reach_;  // bounding-sphere radii about COM / box centre, m
-  std::vector<Eigen::Isometry3d> box_inverse_;   // per box, X_BW (world -> box)
+  std::vector<Eigen::Isometry3d> box_inverse_;   // per obstacle, X_BW (world -> obstacle)
+  std::vector<Eigen::AlignedBox3d> bounds_W_;    // per obstacle, its bounds (infinite: a plane)
+  std::unordered_map<const btCollisionObject*, int> obstacle_index_;
+  const btCollisionWorld* world_ = nullptr;
+  struct Narrowphase;                            // the dispatcher of the queries
+  std::unique_ptr<Narrowphase> narrowphase_;     // null: every obstacle is a box
+  std::vector<int> near_;                        // scratch
+  std::vector<Candidate> candidates_;            // scratch
   double h_ = 0;
   std::vector<Bristle> bristles_;  // per (shape, candidate point, box)
   std::vector<Active> active_;

@@ -109,6 +109,7 @@ bool TetherBody::AddToWorld(btMultiBodyDynamicsWorld* world) {
     world->addCollisionObject(colliders_[i].get(), collider_groups_[i], kGroupStatic);
   if (springs_->mode() == SpringMode::kImplicitRows) world->addMultiBodyConstraint(springs_.get());
   if (springs_->mode() == SpringMode::kImplicit) tether_world->AddSprings(springs_.get());
+  if (soft_contacts_) soft_contacts_->SetCollisionWorld(world);
   return true;
 }
 
@@ -280,7 +281,7 @@ std::unique_ptr<TetherBody> BuildTether(const TetherParams& params, const Capsul
       t->capsule_contact_shape_ = static_cast<int>(shapes.size());
       shapes.push_back(shell);
     }
-    t->soft_contacts_ = std::make_unique<SoftContacts>(std::move(shapes), options.soft_contact_boxes,
+    t->soft_contacts_ = std::make_unique<SoftContacts>(std::move(shapes), options.soft_contact_obstacles,
                                                        options.friction_passes);
     t->springs_->SetSoftContacts(t->soft_contacts_.get());
   }

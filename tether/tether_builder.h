@@ -66,11 +66,11 @@ struct TetherBuildOptions {
   double max_coordinate_velocity = 1e3;  // rad/s, m/s (Bullet's default of 100 clamps silently)
   double contact_threshold = 1e-3;       // m: manifold points farther apart make no solver rows
   bool tether_collides = true;           // false: only the capsule touches static geometry
-  // true: the tether links and the capsule touch soft_contact_boxes through soft contacts solved
+  // true: the tether links and the capsule touch soft_contact_obstacles through soft contacts solved
   // with the springs (tether/soft_contacts.h; needs SpringMode::kImplicit), not through Bullet's
   // contact rows: no Bullet colliders then.
   bool soft_contacts = false;
-  std::vector<ContactBox> soft_contact_boxes;
+  std::vector<ContactObstacle> soft_contact_obstacles;  // static; found by the world's broadphase
   int friction_passes = 1;                 // soft contacts' solves per step (SoftContacts)
   double tether_contact_stiffness = 1e5;   // N/m per metre of tether
   double tether_contact_damping = 100;     // N s/m per metre of tether

@@ -159,7 +159,7 @@ TEST(SceneLoader, PaperScenesShareOneGeometry) {
   // centre z = 0.020 touching it, horizontal
   const double floor_top = line.floor.pose.position.z() + 0.5 * line.floor.size.z();
   EXPECT_NEAR(floor_top, 0, 1e-12);
-  const BoxSpec& plate = line.barriers[0];
+  const BarrierSpec& plate = line.barriers[0];
   EXPECT_NEAR(plate.pose.position.z() - 0.5 * plate.size.z(), 0.030, 1e-12);
   EXPECT_NEAR(plate.size.z(), 0.005, 1e-12);
   EXPECT_NEAR(line.capsule.initial.position.z(), 0.020, 1e-12);
@@ -186,7 +186,7 @@ TEST(SceneLoader, PaperScenesStartWithTheEpmAboveTheCapsule) {
     EXPECT_NEAR(ma.z(), 0, 1e-6);
     EXPECT_NEAR(ma.dot(X_WC.linear().col(2)), -1, 1e-9);
     // the EPM's lowest point (its axis is horizontal, so one radius down) clears the plate's top
-    const BoxSpec& plate = scene.barriers[0];
+    const BarrierSpec& plate = scene.barriers[0];
     EXPECT_GT(X_WE.translation().z() - scene.epm.radius,
               plate.pose.position.z() + 0.5 * plate.size.z() + 0.02);
   }
@@ -525,7 +525,7 @@ TEST(SceneBadInput, WrongTypesNameWhatWasExpected) {
   EXPECT_THAT(LoadError(MinimalArm() + "run:\n  seed: -1\n"),
               ContainsRegex(At("bad\\.yaml", 5, "run\\.seed") + "expected an integer in \\[0, "));
   EXPECT_THAT(LoadError(MinimalArm() + "barriers:\n  name: plate\n"),
-              ContainsRegex(At("bad\\.yaml", 5, "barriers") + "expected a list of boxes"));
+              ContainsRegex(At("bad\\.yaml", 5, "barriers") + "expected a list of barriers"));
   EXPECT_THAT(LoadError("- 1\n- 2\n"), ContainsRegex("bad\\.yaml:1:1: expected a map of sections"));
 }
 

@@ -13,7 +13,7 @@ namespace capsim::sim::test_scenes {
 
 inline Scene PressedCapsuleScene() {
   Scene s;
-  BoxSpec plate;
+  BarrierSpec plate;
   plate.name = "plate";
   plate.pose.position = Eigen::Vector3d(0, 0, 0.0325);
   plate.size = Eigen::Vector3d(0.4, 0.4, 0.005);

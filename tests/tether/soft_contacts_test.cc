@@ -69,7 +69,7 @@ struct FloorTether {
     TetherBuildOptions o;
     o.anchor_fixed = false;
     o.soft_contacts = true;
-    o.soft_contact_boxes = {Floor(friction, tilt)};
+    o.soft_contact_obstacles = {BoxObstacle(Floor(friction, tilt))};
     o.tether_contact_damping = contact_damping;
     o.friction_passes = friction_passes;
     Eigen::Isometry3d X_WR(Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitY()));
@@ -117,7 +117,7 @@ TEST(SoftContacts, TetherRestsOnTheFloorWithItsWeightCarried) {
   FloorTether t(20, 0.3, 0, 0.001);
   for (int i = 0; i < 1000; ++i) ASSERT_TRUE(t.Step(1e-3)) << "step " << i;
   const double weight = t.params.mass * kG;
-  EXPECT_NEAR(t.tether->soft_contacts()->ForceOnBox(0).z(), -weight, 1e-3 * weight);
+  EXPECT_NEAR(t.tether->soft_contacts()->ForceOnObstacle(0).z(), -weight, 1e-3 * weight);
   const double sink = weight / t.params.length / 1e5;
   EXPECT_NEAR(0.5 * t.params.diameter - t.CentreOfMass().z(), sink, 0.01 * sink);
 }
@@ -199,7 +199,7 @@ TEST_P(FrictionPasses, FrictionStaysInTheConeWhileATetherIsPulledSideways) {
     ASSERT_TRUE(t.Step(h())) << "step " << i;
     double ft = 0, fn = 0;
     for (int k = 0; k < t.params.links; ++k) {
-      const Eigen::Vector3d F = t.tether->soft_contacts()->ForceOnBox(0, k);
+      const Eigen::Vector3d F = t.tether->soft_contacts()->ForceOnObstacle(0, k);
       ft += F.head<2>().norm();
       fn += std::max(0.0, -F.z());
     }
@@ -392,7 +392,9 @@ TEST(SoftContacts, ContactSearchFindsExactlyThePairsOfABruteForceSearch) {
     const bool with_acceleration = trial % 2 == 1;
     std::vector<Eigen::Matrix<double, 6, 1>> acceleration(mb->getNumLinks() + 1);
     for (auto& a : acceleration) a << 300 * u(rng), 300 * u(rng), 300 * u(rng), 30 * u(rng), 30 * u(rng), 30 * u(rng);
-    SoftContacts contacts(shapes, boxes);
+    std::vector<ContactObstacle> obstacles;
+    for (const ContactBox& box : boxes) obstacles.push_back(BoxObstacle(box));
+    SoftContacts contacts(shapes, obstacles);
     contacts.Begin(*mb, h, with_acceleration ? &acceleration : nullptr);
     // brute force: every sphere against every box
     std::vector<Eigen::Matrix<double, 6, 1>> v;

@@ -1,0 +1,97 @@
+// Sphere-against-obstacle queries through Bullet's dispatcher (see sphere_query.h).
+#include "tether/sphere_query.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <bullet/BulletCollision/BroadphaseCollision/btCollisionAlgorithm.h>
+#include <bullet/BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
+#include <bullet/BulletCollision/CollisionDispatch/btCollisionObject.h>
+#include <bullet/BulletCollision/CollisionDispatch/btCollisionObjectWrapper.h>
+#include <bullet/BulletCollision/CollisionDispatch/btManifoldResult.h>
+#include <bullet/BulletCollision/CollisionShapes/btSphereShape.h>
+
+#include "tether/bullet_convert.h"
+
+namespace capsim::tether {
+namespace {
+
+// Collects every point an algorithm reports (the sphere is body 0, the obstacle body 1: the
+// normal points from the obstacle to the sphere, the point is on the obstacle), instead of adding
+// it to a persistent manifold.
+class PointCollector : public btManifoldResult {
+ public:
+  PointCollector(const btCollisionObjectWrapper* sphere, const btCollisionObjectWrapper* obstacle,
+                 std::vector<SphereContact>* points)
+      : btManifoldResult(sphere, obstacle), points_(points) {}
+  void addContactPoint(const btVector3& normal_W, const btVector3& point_W, btScalar depth) override {
+    SphereContact c;
+    c.distance = depth;
+    c.normal_W = ToEigen(normal_W);
+    c.point_W = ToEigen(point_W);
+    c.triangle = m_index1;
+    points_->push_back(c);
+  }
+
+ private:
+  std::vector<SphereContact>* points_;
+};
+
+constexpr double kMergeCosine = 0.70710678118654752;  // cos 45 deg
+
+}  // namespace
+
+void QuerySphere(btCollisionDispatcher* dispatcher, const btDispatcherInfo& info,
+                 const btCollisionObject& obstacle, const Eigen::Vector3d& centre_W, double radius,
+                 double max_gap, int max_points, std::vector<SphereContact>* out,
+                 const std::vector<Eigen::Vector3d>* triangle_normals_W) {
+  thread_local std::vector<SphereContact> raw;
+  raw.clear();
+  const double grown = radius + std::max(0.0, max_gap);
+  btSphereShape sphere(grown);
+  btCollisionObject probe;
+  probe.setCollisionShape(&sphere);
+  btTransform T = btTransform::getIdentity();
+  T.setOrigin(ToBullet(centre_W));
+  probe.setWorldTransform(T);
+  btCollisionObjectWrapper a(nullptr, &sphere, &probe, T, -1, -1);
+  btCollisionObjectWrapper b(nullptr, obstacle.getCollisionShape(), &obstacle, obstacle.getWorldTransform(), -1, -1);
+  btCollisionAlgorithm* algorithm = dispatcher->findAlgorithm(&a, &b, nullptr, BT_CLOSEST_POINT_ALGORITHMS);
+  if (!algorithm) return;
+  PointCollector collector(&a, &b, &raw);
+  algorithm->processCollision(&a, &b, info, &collector);
+  algorithm->~btCollisionAlgorithm();
+  dispatcher->freeCollisionAlgorithm(algorithm);
+
+  for (SphereContact& c : raw) {
+    c.distance += grown - radius;
+    const double n = c.normal_W.norm();
+    if (n > 0) c.normal_W /= n;
+  }
+  // deepest first; ties by triangle index, so that the order does not depend on the BVH's
+  std::sort(raw.begin(), raw.end(), [](const SphereContact& x, const SphereContact& y) {
+    return x.distance != y.distance ? x.distance < y.distance : x.triangle < y.triangle;
+  });
+  const std::size_t first = out->size();
+  for (const SphereContact& c : raw) {
+    if (!(c.distance <= max_gap) || !c.normal_W.allFinite()) continue;
+    if (triangle_normals_W && c.triangle >= 0 && c.triangle < static_cast<int>(triangle_normals_W->size()) &&
+        !(c.normal_W.dot((*triangle_normals_W)[c.triangle]) > 0))
+      continue;  // the back of a one-sided triangle
+    // after the deepest, only points inside a triangle's face: a sphere pressed into one face also
+    // reaches the edges of the triangles around it, whose nearest points (on those edges, with
+    // normals tilted along the surface) are not contacts of their own
+    if (out->size() > first && triangle_normals_W && c.triangle >= 0 &&
+        c.triangle < static_cast<int>(triangle_normals_W->size()) &&
+        !(c.normal_W.dot((*triangle_normals_W)[c.triangle]) > 1 - 1e-9))
+      continue;
+    bool merged = false;
+    for (std::size_t k = first; k < out->size(); ++k)
+      merged = merged || (*out)[k].normal_W.dot(c.normal_W) > kMergeCosine;
+    if (merged) continue;
+    out->push_back(c);
+    if (static_cast<int>(out->size() - first) >= max_points) break;
+  }
+}
+
+}  // namespace capsim::tether

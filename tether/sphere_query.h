@@ -1,0 +1,44 @@
+#pragma once
+// Where a sphere touches, or comes within a gap of, a static Bullet collision object of any shape
+// (box, sphere, cylinder, plane, convex hull, triangle mesh): Bullet's dispatcher picks the
+// narrowphase algorithm for the pair (analytic sphere-box and sphere-triangle, GJK for the other
+// convex shapes; a mesh's BVH finds the triangles near the sphere).
+//
+// Bullet reports a separated pair only within its contact-breaking threshold (a fraction of the
+// shapes' sizes), but every penetrating pair. The query therefore grows the sphere by the gap
+// asked for, so that every point within it penetrates, and takes the gap back off the distance:
+// for a sphere the normal and the point on the obstacle do not change with its radius (GJK works
+// on the sphere's centre with the radius as margin; the sphere-box and sphere-triangle tests are
+// exact).
+#include <vector>
+
+#include <Eigen/Geometry>
+
+class btCollisionDispatcher;
+class btCollisionObject;
+struct btDispatcherInfo;
+
+namespace capsim::tether {
+
+struct SphereContact {
+  double distance = 0;                          // m, signed: < 0 penetration
+  Eigen::Vector3d normal_W = Eigen::Vector3d::UnitZ();  // outward from the obstacle, toward the sphere
+  Eigen::Vector3d point_W = Eigen::Vector3d::Zero();    // on the obstacle's surface
+  int triangle = -1;                            // mesh: the triangle's index; else -1
+};
+
+// Appends to *out every point of `obstacle` within `max_gap` of the sphere, deepest first, merged
+// so that points whose normals are within 45 deg of a deeper one's are dropped (a sphere on the
+// shared edge of two triangles of a flat or gently curved mesh touches both at one place: one
+// contact, not two; a sphere in the corner of two walls keeps both), at most max_points. With
+// triangle normals (below), a point after the deepest must lie inside its triangle's face.
+// triangle_normals_W: a mesh's triangles' normals (by triangle index, from their counter-clockwise
+// winding), which makes them one-sided: a triangle pushes only toward the side it faces (Bullet's
+// sphere-triangle test is two-sided, and a sphere near an edge of a closed mesh would also be
+// pushed by the back of the next face, away from the edge). Null: as Bullet reports them.
+void QuerySphere(btCollisionDispatcher* dispatcher, const btDispatcherInfo& info,
+                 const btCollisionObject& obstacle, const Eigen::Vector3d& centre_W, double radius,
+                 double max_gap, int max_points, std::vector<SphereContact>* out,
+                 const std::vector<Eigen::Vector3d>* triangle_normals_W = nullptr);
+
+}  // namespace capsim::tether

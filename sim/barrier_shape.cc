@@ -128,6 +128,11 @@ BarrierShape MakeBarrierShape(const BarrierSpec& spec, const std::string& where)
       out.shape = std::move(shape);
       out.triangles = std::move(triangles);
       out.triangle_count = kept;
+      out.hull = std::make_unique<btConvexHullShape>();
+      for (const Eigen::Vector3d& p : v) out.hull->addPoint(ToBullet(p), false);
+      out.hull->recalcLocalAabb();
+      out.hull->optimizeConvexHull();
+      out.hull->setMargin(kHullMargin);
       break;
     }
   }

@@ -23,6 +23,7 @@
 #include "scene/scene.h"
 
 class btCollisionShape;
+class btConvexHullShape;
 class btStridingMeshInterface;
 
 namespace capsim::sim {
@@ -30,6 +31,9 @@ namespace capsim::sim {
 struct BarrierShape {
   std::unique_ptr<btCollisionShape> shape;
   std::unique_ptr<btStridingMeshInterface> triangles;  // a mesh's triangles (the shape refers to them)
+  // a mesh's convex hull (its vertices'), which holds it: a body apart from the hull is apart from
+  // the mesh (sim/hull_culled_pairs.h)
+  std::unique_ptr<btConvexHullShape> hull;
   int triangle_count = 0;                              // mesh: triangles kept
   // mesh: per triangle kept (Bullet's triangle index), its unit normal in B from its winding
   std::vector<Eigen::Vector3d> triangle_normals_B;

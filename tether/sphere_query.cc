@@ -9,7 +9,11 @@
 #include <bullet/BulletCollision/CollisionDispatch/btCollisionObject.h>
 #include <bullet/BulletCollision/CollisionDispatch/btCollisionObjectWrapper.h>
 #include <bullet/BulletCollision/CollisionDispatch/btManifoldResult.h>
+#include <bullet/BulletCollision/CollisionDispatch/SphereTriangleDetector.h>
+#include <bullet/BulletCollision/CollisionShapes/btBvhTriangleMeshShape.h>
 #include <bullet/BulletCollision/CollisionShapes/btSphereShape.h>
+#include <bullet/BulletCollision/CollisionShapes/btTriangleCallback.h>
+#include <bullet/BulletCollision/CollisionShapes/btTriangleShape.h>
 
 #include "tether/bullet_convert.h"
 
@@ -39,15 +43,38 @@ class PointCollector : public btManifoldResult {
 
 constexpr double kMergeCosine = 0.70710678118654752;  // cos 45 deg
 
-}  // namespace
+// A triangle mesh's triangles near the sphere, from its BVH, each through Bullet's sphere-triangle
+// test (the one its dispatcher runs per triangle, without building an algorithm for each), in the
+// mesh's frame M.
+class TriangleCollector : public btTriangleCallback {
+ public:
+  TriangleCollector(const btVector3& centre_M, double radius, double max_gap, std::vector<SphereContact>* points)
+      : centre_M_(centre_M), sphere_(radius), max_gap_(max_gap), points_(points) {}
+  void processTriangle(btVector3* v, int /*part*/, int index) override {
+    btTriangleShape triangle(v[0], v[1], v[2]);
+    SphereTriangleDetector detector(&sphere_, &triangle, max_gap_);
+    btVector3 point, normal;
+    btScalar depth = 0, toi = 0;
+    if (!detector.collide(centre_M_, point, normal, depth, toi, max_gap_)) return;
+    SphereContact c;
+    c.distance = depth;  // signed: distance - radius
+    c.normal_W = ToEigen(normal);
+    c.point_W = ToEigen(point);
+    c.triangle = index;
+    points_->push_back(c);
+  }
 
-void QuerySphere(btCollisionDispatcher* dispatcher, const btDispatcherInfo& info,
-                 const btCollisionObject& obstacle, const Eigen::Vector3d& centre_W, double radius,
-                 double max_gap, int max_points, std::vector<SphereContact>* out,
-                 const std::vector<Eigen::Vector3d>* triangle_normals_W) {
-  thread_local std::vector<SphereContact> raw;
-  raw.clear();
-  const double grown = radius + std::max(0.0, max_gap);
+ private:
+  btVector3 centre_M_;
+  btSphereShape sphere_;
+  double max_gap_;
+  std::vector<SphereContact>* points_;
+};
+
+// Any other shape: the algorithm Bullet's dispatcher picks, with the sphere grown by the gap.
+void Dispatch(btCollisionDispatcher* dispatcher, const btDispatcherInfo& info, const btCollisionObject& obstacle,
+              const Eigen::Vector3d& centre_W, double radius, double gap, std::vector<SphereContact>* raw) {
+  const double grown = radius + gap;
   btSphereShape sphere(grown);
   btCollisionObject probe;
   probe.setCollisionShape(&sphere);
@@ -58,15 +85,39 @@ void QuerySphere(btCollisionDispatcher* dispatcher, const btDispatcherInfo& info
   btCollisionObjectWrapper b(nullptr, obstacle.getCollisionShape(), &obstacle, obstacle.getWorldTransform(), -1, -1);
   btCollisionAlgorithm* algorithm = dispatcher->findAlgorithm(&a, &b, nullptr, BT_CLOSEST_POINT_ALGORITHMS);
   if (!algorithm) return;
-  PointCollector collector(&a, &b, &raw);
+  PointCollector collector(&a, &b, raw);
   algorithm->processCollision(&a, &b, info, &collector);
   algorithm->~btCollisionAlgorithm();
   dispatcher->freeCollisionAlgorithm(algorithm);
-
-  for (SphereContact& c : raw) {
-    c.distance += grown - radius;
+  for (SphereContact& c : *raw) {
+    c.distance += gap;
     const double n = c.normal_W.norm();
     if (n > 0) c.normal_W /= n;
+  }
+}
+
+}  // namespace
+
+void QuerySphere(btCollisionDispatcher* dispatcher, const btDispatcherInfo& info,
+                 const btCollisionObject& obstacle, const Eigen::Vector3d& centre_W, double radius,
+                 double max_gap, int max_points, std::vector<SphereContact>* out,
+                 const std::vector<Eigen::Vector3d>* triangle_normals_W) {
+  thread_local std::vector<SphereContact> raw;
+  raw.clear();
+  const double gap = std::max(0.0, max_gap);
+  if (obstacle.getCollisionShape()->getShapeType() == TRIANGLE_MESH_SHAPE_PROXYTYPE) {
+    const auto* mesh = static_cast<const btBvhTriangleMeshShape*>(obstacle.getCollisionShape());
+    const btTransform& X_WM = obstacle.getWorldTransform();
+    const btVector3 centre_M = X_WM.invXform(ToBullet(centre_W));
+    TriangleCollector collect(centre_M, radius, gap, &raw);
+    const btVector3 reach(radius + gap, radius + gap, radius + gap);
+    mesh->processAllTriangles(&collect, centre_M - reach, centre_M + reach);
+    for (SphereContact& c : raw) {
+      c.normal_W = ToEigen(X_WM.getBasis() * ToBullet(c.normal_W));
+      c.point_W = ToEigen(X_WM * ToBullet(c.point_W));
+    }
+  } else {
+    Dispatch(dispatcher, info, obstacle, centre_W, radius, gap, &raw);
   }
   // deepest first; ties by triangle index, so that the order does not depend on the BVH's
   std::sort(raw.begin(), raw.end(), [](const SphereContact& x, const SphereContact& y) {

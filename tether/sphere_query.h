@@ -1,15 +1,17 @@
 #pragma once
 // Where a sphere touches, or comes within a gap of, a static Bullet collision object of any shape
-// (box, sphere, cylinder, plane, convex hull, triangle mesh): Bullet's dispatcher picks the
-// narrowphase algorithm for the pair (analytic sphere-box and sphere-triangle, GJK for the other
-// convex shapes; a mesh's BVH finds the triangles near the sphere).
-//
-// Bullet reports a separated pair only within its contact-breaking threshold (a fraction of the
-// shapes' sizes), but every penetrating pair. The query therefore grows the sphere by the gap
-// asked for, so that every point within it penetrates, and takes the gap back off the distance:
-// for a sphere the normal and the point on the obstacle do not change with its radius (GJK works
-// on the sphere's centre with the radius as margin; the sphere-box and sphere-triangle tests are
-// exact).
+// (box, sphere, cylinder, plane, convex hull, triangle mesh), by Bullet's narrowphase:
+// - a triangle mesh: its BVH gives the triangles near the sphere and Bullet's sphere-triangle test
+//   (SphereTriangleDetector, the one the dispatcher's algorithm runs per triangle) each one's
+//   point; called directly, without the dispatcher's per-triangle algorithm objects (which cost
+//   ten times the test; tests/tether/sphere_query_test.cc checks both agree);
+// - any other shape: the algorithm Bullet's dispatcher picks for the pair (closed-form sphere-box
+//   and sphere-sphere, GJK for the other convex shapes). Bullet reports a separated pair only
+//   within its contact-breaking threshold (a fraction of the shapes' sizes), but every
+//   penetrating one: the query grows the sphere by the gap asked for, so that every point within
+//   it penetrates, and takes the gap back off the distance (for a sphere the normal and the point
+//   on the obstacle do not change with its radius: GJK works on its centre with the radius as
+//   margin).
 #include <vector>
 
 #include <Eigen/Geometry>

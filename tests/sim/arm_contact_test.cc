@@ -4,8 +4,11 @@
 // arm.on_contact: report it goes on and counts the steps.
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -14,6 +17,7 @@
 #include "scene/scene_loader.h"
 #include "sim/run_open_loop.h"
 #include "sim/world.h"
+#include "tests/sim/mesh_files.h"
 
 namespace capsim::sim {
 namespace {
@@ -54,8 +58,8 @@ struct ScriptedWorld {
   ScriptHook script;
 };
 
-TEST(ArmContact, TheEpmLoweredOntoThePlateStopsTheRunAtTheStepOfContact) {
-  ScriptedWorld sw(LoweringScene("stop"));
+void ExpectStopAtTheStepOfContact(const Scene& lowering) {
+  ScriptedWorld sw(lowering);
   const Scene& scene = sw.scene;
   const World& world = sw.world;
   double gap_before = HUGE_VAL;
@@ -76,6 +80,27 @@ TEST(ArmContact, TheEpmLoweredOntoThePlateStopsTheRunAtTheStepOfContact) {
   EXPECT_LT(gap, ArmColliders::kMargin + 1e-6) << "found late: the EPM was already " << -gap << " m in";
   EXPECT_GT(gap_before, ArmColliders::kMargin - 0.2e-3 - 1e-6) << "not found the step before";
   EXPECT_GT(world.time(), 1.0);  // it had 3.4 cm to go
+}
+
+TEST(ArmContact, TheEpmLoweredOntoThePlateStopsTheRunAtTheStepOfContact) {
+  ExpectStopAtTheStepOfContact(LoweringScene("stop"));
+}
+
+// The same plate as a 12-triangle mesh: Bullet's mesh narrowphase, behind the hull test that
+// skips the pair while the EPM is clear of the mesh's hull (sim/hull_culled_pairs.h), finds the
+// contact at the same step.
+TEST(ArmContact, TheEpmLoweredOntoAMeshPlateStopsTheRunAtTheStepOfContact) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("capsim_arm_contact_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  Scene scene = LoweringScene("stop");
+  BarrierSpec& plate = scene.barriers[0];
+  ASSERT_EQ(plate.name, "plate");
+  plate.shape = BarrierSpec::Shape::kMesh;
+  plate.mesh = (dir / "plate.obj").string();
+  test_meshes::WriteBoxObj(plate.mesh, plate.size);
+  ExpectStopAtTheStepOfContact(scene);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(ArmContact, ReportGoesOnAndCountsTheSteps) {

@@ -14,7 +14,10 @@
 #include <gtest/gtest.h>
 
 #include <bullet/BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
+#include <bullet/BulletCollision/BroadphaseCollision/btCollisionAlgorithm.h>
 #include <bullet/BulletCollision/CollisionDispatch/btCollisionObject.h>
+#include <bullet/BulletCollision/CollisionDispatch/btCollisionObjectWrapper.h>
+#include <bullet/BulletCollision/CollisionDispatch/btManifoldResult.h>
 #include <bullet/BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
 #include <bullet/BulletCollision/CollisionShapes/btBoxShape.h>
 #include <bullet/BulletCollision/CollisionShapes/btBvhTriangleMeshShape.h>
@@ -247,6 +250,57 @@ TEST(SphereQuery, ACornerOfTwoMeshWallsGivesTwoContacts) {
   EXPECT_EQ(q.Run(Eigen::Vector3d(0.0025, 0.01, 0.0028), r, 0.001, 1).size(), 1u);
   // beyond the gap asked for: nothing
   EXPECT_TRUE(q.Run(Eigen::Vector3d(0.05, 0.01, r + 0.0011), r, 0.001).empty());
+}
+
+// The mesh query calls Bullet's sphere-triangle test per triangle itself; the dispatcher's
+// convex-concave algorithm (what a collision world runs) must find the same points.
+TEST(SphereQuery, MeshQueryEqualsBulletsConvexConcaveAlgorithm) {
+  const Eigen::Isometry3d X = SomePose();
+  std::vector<Eigen::Vector3d> normals_B;
+  auto triangles = CubeTriangles(&normals_B);
+  btBvhTriangleMeshShape s(triangles.get(), true);
+  s.setMargin(0);
+  Query q(&s, X);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double r = 0.003, gap = 0.002;
+  int compared = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const Eigen::Vector3d c = X * Eigen::Vector3d(0.016 * u(rng), 0.016 * u(rng), 0.016 * u(rng));
+    // the dispatcher's algorithm, the sphere grown by the gap (every point within it penetrates)
+    btSphereShape sphere(r + gap);
+    btCollisionObject probe;
+    probe.setCollisionShape(&sphere);
+    btTransform T = btTransform::getIdentity();
+    T.setOrigin(ToBullet(c));
+    probe.setWorldTransform(T);
+    btCollisionObjectWrapper a(nullptr, &sphere, &probe, T, -1, -1);
+    btCollisionObjectWrapper b(nullptr, &s, &q.object, q.object.getWorldTransform(), -1, -1);
+    btCollisionAlgorithm* algorithm = q.dispatcher.findAlgorithm(&a, &b, nullptr, BT_CLOSEST_POINT_ALGORITHMS);
+    ASSERT_NE(algorithm, nullptr);
+    struct Collect : btManifoldResult {
+      using btManifoldResult::btManifoldResult;
+      std::vector<std::pair<double, int>> points;  // distance, triangle
+      void addContactPoint(const btVector3&, const btVector3&, btScalar depth) override { points.push_back({depth, m_index1}); }
+    } collect(&a, &b);
+    algorithm->processCollision(&a, &b, q.info, &collect);
+    algorithm->~btCollisionAlgorithm();
+    q.dispatcher.freeCollisionAlgorithm(algorithm);
+    // the query, unmerged (max_points large, two-sided: as Bullet reports)
+    std::vector<SphereContact> ours;
+    QuerySphere(&q.dispatcher, q.info, q.object, c, r, gap, 100, &ours);
+    // the deepest within the gap agree (Bullet also reports a little beyond it: its own threshold)
+    double deepest = 1;
+    for (const auto& [d, t] : collect.points) deepest = std::min(deepest, d + gap);
+    if (!(deepest <= gap)) {
+      EXPECT_TRUE(ours.empty()) << "trial " << trial;
+      continue;
+    }
+    ASSERT_FALSE(ours.empty()) << "trial " << trial;
+    EXPECT_NEAR(ours[0].distance, deepest, 1e-12) << "trial " << trial;
+    ++compared;
+  }
+  EXPECT_GT(compared, 50);
 }
 
 }  // namespace

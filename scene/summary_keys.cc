@@ -16,6 +16,8 @@ const std::vector<const char*>& SummaryKeys() {
       "estimate_rejected_ticks",
       // the arm's and the EPM's contacts (arm.on_contact: report)
       "arm_contact_steps", "arm_contact_max_depth_mm",
+      // where the capsule ended: its distance from the path's end point
+      "path_end_distance_mm",
   };
   return keys;
 }

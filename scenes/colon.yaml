@@ -1,7 +1,7 @@
 # The colon phantom: the capsule driven along a lumen with four bends of 100 degrees at radii of
-# 35-40 mm, pressed by the EPM against the lumen's upper wall while the side walls turn it round
+# 45 mm, pressed by the EPM against the lumen's upper wall while the side walls turn it round
 # the bends, the tether trailing through the lumen behind it. The lumen (scenes/colon/lumen.obj, a
-# 40 mm tube, 48 facets round) and the path along its centreline (scenes/colon/path.csv) are
+# 46 mm tube, 48 facets round) and the path along its centreline (scenes/colon/path.csv) are
 # written by scripts/make_colon.py; edit the script, not its outputs. Same arm, magnets, capsule,
 # tether material and loop as scenes/sine.yaml; the bounds below are measured (docs/results.md).
 
@@ -147,5 +147,10 @@ localization:
 # Bounds on summary.json (pooled over `capsim run --trials 4`): `capsim run` exits 1 naming each
 # bound that fails. Keys: sim/closed_loop.h SummaryKeys(); each {min: , max: }.
 
-expect:                       # measured (docs/results.md), with margin
-  lateral_deviation_mean_mm: {max: 100}
+expect:                       # measured: 2.49 / 5.38 mm, 0.036 / 0.156 rad, 1.08 mm (docs/results.md)
+  lateral_deviation_mean_mm: {max: 3.5}
+  lateral_deviation_max_mm: {max: 8.0}
+  heading_error_mean_rad: {max: 0.06}
+  heading_error_max_rad: {max: 0.3}
+  path_end_distance_mm: {max: 5.0}     # it reaches the end of the path
+  arm_contact_steps: {max: 0}          # the EPM and the arm touch nothing

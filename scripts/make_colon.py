@@ -27,19 +27,19 @@ import sys
 ENTRANCE = (0.10, 0.0)     # m: where the lumen starts, heading +x
 AXIS_Z = None              # set below: the axis height that puts the top facet at TOP_Z
 TOP_Z = 0.030              # m: the upper wall's top facet, where the capsule is pressed (as the plates)
-RADIUS = 0.020             # m: inner radius at the facets' vertices (40 mm diameter)
+RADIUS = 0.023             # m: inner radius at the facets' vertices (46 mm diameter)
 SIDES = 48                 # facets round
 STEP = 0.004               # m between rings
 # straight runs (length, m) and bends (turn, degrees: + left, - right; radius, m)
 CENTRELINE = [
     ("straight", 0.13),
-    ("bend", +100.0, 0.040),
+    ("bend", +100.0, 0.045),
+    ("straight", 0.02),
+    ("bend", -100.0, 0.045),
     ("straight", 0.04),
-    ("bend", -100.0, 0.035),
-    ("straight", 0.06),
-    ("bend", -100.0, 0.035),
-    ("straight", 0.04),
-    ("bend", +100.0, 0.040),
+    ("bend", -100.0, 0.045),
+    ("straight", 0.02),
+    ("bend", +100.0, 0.045),
     ("straight", 0.10),
 ]
 PATH_START = 0.10          # m along the centreline: the capsule's start (x = 0.2, as the sine's)

@@ -128,11 +128,13 @@ BarrierShape MakeBarrierShape(const BarrierSpec& spec, const std::string& where)
       out.shape = std::move(shape);
       out.triangles = std::move(triangles);
       out.triangle_count = kept;
-      out.hull = std::make_unique<btConvexHullShape>();
-      for (const Eigen::Vector3d& p : v) out.hull->addPoint(ToBullet(p), false);
-      out.hull->recalcLocalAabb();
-      out.hull->optimizeConvexHull();
-      out.hull->setMargin(kHullMargin);
+      Eigen::AlignedBox3d box;
+      for (const Eigen::Vector3d& p : v) box.extend(p);
+      out.bound_box = std::make_unique<btBoxShape>(ToBullet(Eigen::Vector3d(0.5 * box.sizes())));
+      out.bound_box->setMargin(0);
+      out.bound = std::make_unique<MeshBound>();
+      out.bound->box = out.bound_box.get();
+      out.bound->X_MB = btTransform(btMatrix3x3::getIdentity(), ToBullet(Eigen::Vector3d(box.center())));
       break;
     }
   }

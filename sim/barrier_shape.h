@@ -21,9 +21,10 @@
 #include <Eigen/Geometry>
 
 #include "scene/scene.h"
+#include "sim/mesh_culled_pairs.h"
 
 class btCollisionShape;
-class btConvexHullShape;
+class btBoxShape;
 class btStridingMeshInterface;
 
 namespace capsim::sim {
@@ -31,9 +32,10 @@ namespace capsim::sim {
 struct BarrierShape {
   std::unique_ptr<btCollisionShape> shape;
   std::unique_ptr<btStridingMeshInterface> triangles;  // a mesh's triangles (the shape refers to them)
-  // a mesh's convex hull (its vertices'), which holds it: a body apart from the hull is apart from
-  // the mesh (sim/hull_culled_pairs.h)
-  std::unique_ptr<btConvexHullShape> hull;
+  // a mesh's bounding box in its frame, which holds it: a body apart from the box is apart from
+  // the mesh (sim/mesh_culled_pairs.h)
+  std::unique_ptr<btBoxShape> bound_box;
+  std::unique_ptr<MeshBound> bound;  // on the heap: objects keep its address
   int triangle_count = 0;                              // mesh: triangles kept
   // mesh: per triangle kept (Bullet's triangle index), its unit normal in B from its winding
   std::vector<Eigen::Vector3d> triangle_normals_B;

@@ -32,6 +32,7 @@ ClosedLoopSamples PoolSamples(const std::vector<ClosedLoopSamples>& trials) {
     pooled.max_barrier_force = std::max(pooled.max_barrier_force, t.max_barrier_force);
     pooled.arm_contact_steps += t.arm_contact_steps;
     pooled.arm_contact_max_depth = std::max(pooled.arm_contact_max_depth, t.arm_contact_max_depth);
+    pooled.path_end_distance = std::max(pooled.path_end_distance, t.path_end_distance);
     pooled.simulated_time += t.simulated_time;
     pooled.wall_time += t.wall_time;
   }
@@ -89,6 +90,7 @@ nlohmann::json MetricsJson(const ClosedLoopSamples& s) {
   j["max_barrier_contact_force_N"] = s.max_barrier_force;
   j["arm_contact_steps"] = s.arm_contact_steps;
   j["arm_contact_max_depth_mm"] = 1e3 * s.arm_contact_max_depth;
+  j["path_end_distance_mm"] = 1e3 * s.path_end_distance;
   j["simulated_time_s"] = s.simulated_time;
   j["wall_time_s"] = s.wall_time;
   j["real_time_factor"] = s.wall_time > 0 ? s.simulated_time / s.wall_time : 0.0;
@@ -211,6 +213,7 @@ ClosedLoopResult RunClosedLoop(const Scene& scene, const ArmModel& arm, const st
     }
     return out->q_cmd.size() == q.size() ? out->q_cmd : q;
   };
+  const Eigen::Vector3d path_end = trajectory->Sample(trajectory->end_time()).p_des;
   const std::int64_t total_steps = std::llround(scene.run.duration / scene.physics.dt);
   const std::int64_t progress_every = std::max<std::int64_t>(1, total_steps / 100);
   options.after_step = [&](const World& world) -> std::string {
@@ -221,6 +224,7 @@ ClosedLoopResult RunClosedLoop(const Scene& scene, const ArmModel& arm, const st
         std::max(result.samples.max_barrier_force, world.BarrierContactForce().norm());
     result.samples.arm_contact_steps = world.arm_contacts().steps;
     result.samples.arm_contact_max_depth = world.arm_contacts().max_depth;
+    result.samples.path_end_distance = (world.p_WCm() - path_end).norm();
     if (on_step) on_step(world);
     if (progress && world.steps() % progress_every == 0) {
       progress(static_cast<double>(world.steps()) / total_steps);

@@ -73,6 +73,9 @@ struct ClosedLoopSamples {
   double max_barrier_force = 0;     // N
   std::int64_t arm_contact_steps = 0;  // steps in which the arm or the EPM touched something
   double arm_contact_max_depth = 0;    // m
+  // m: the capsule magnet's distance from the path's end point after the last step (pooled: the
+  // largest over the trials); whether the capsule got there
+  double path_end_distance = 0;
   double simulated_time = 0;        // s
   double wall_time = 0;             // s
 };

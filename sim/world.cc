@@ -24,7 +24,7 @@
 #include "scene/scene_error.h"
 #include "scene/scene_yaml.h"
 #include "sim/barrier_shape.h"
-#include "sim/hull_culled_pairs.h"
+#include "sim/mesh_culled_pairs.h"
 #include "tether/sphere_query.h"
 
 namespace capsim::sim {
@@ -122,7 +122,7 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
   bt_->world = std::make_unique<tether::TetherDynamicsWorld>(&bt_->dispatcher, &bt_->broadphase,
                                                               &bt_->solver, &bt_->config);
   btMultiBodyDynamicsWorld* w = bt_->world.get();
-  InstallHullCulledNearCallback(&bt_->dispatcher);
+  InstallMeshCulledNearCallback(&bt_->dispatcher);
   w->setGravity(ToBullet(gravity_));
   btContactSolverInfo& info = w->getSolverInfo();
   info.m_numIterations = scene.physics.solver_iterations;
@@ -145,7 +145,7 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
     obj->setFriction(spec.friction);
     obj->setRestitution(0);
     obj->setContactProcessingThreshold(options.contact_threshold);
-    if (shape.hull) SetMeshHull(obj.get(), shape.hull.get());
+    if (shape.bound) SetMeshBound(obj.get(), shape.bound.get());
     w->addCollisionObject(obj.get(), tether::kGroupStatic,
                           tether::kGroupTether | tether::kGroupCapsule | kGroupArm);
     static_names_.push_back(spec.name);

@@ -123,9 +123,11 @@ std::vector<ContactShape> TetherLinkShapes(const std::vector<int>& links, double
   return shapes;
 }
 
-int SoftContacts::CandidateCount(const ContactShape& shape) {
-  return shape.kind == ContactShape::Kind::kSpheres ? static_cast<int>(shape.centres_B.size())
-                                                    : 5 * static_cast<int>(shape.centres_B.size());
+int SoftContacts::CandidateCount(int si) const {
+  const ContactShape& shape = shapes_[si];
+  if (shape.kind == ContactShape::Kind::kSpheres) return static_cast<int>(shape.centres_B.size());
+  // per circle: five rim points and the circle's centre (an end face's middle)
+  return 6 * static_cast<int>(std::max(shape.centres_B.size(), circles_B_[si].size()));
 }
 
 // The queries' own dispatcher (Bullet's algorithms are chosen per pair of shape types; a small
@@ -164,10 +166,20 @@ SoftContacts::SoftContacts(std::vector<ContactShape> shapes, std::vector<Contact
     : shapes_(std::move(shapes)), obstacles_(std::move(obstacles)), max_passes_(passes) {
   if (passes < 1 || passes > kMaxPasses)
     throw std::invalid_argument("SoftContacts: expected 1 to " + std::to_string(kMaxPasses) + " friction passes, got " + std::to_string(passes));
-  int keys = 0;
   for (const ContactShape& shape : shapes_) {
+    circles_B_.emplace_back();
+    if (shape.kind != ContactShape::Kind::kRoundedCylinder || shape.centres_B.size() != 2) {
+      circles_B_.back() = shape.centres_B;
+      continue;
+    }
+    const Eigen::Vector3d a = shape.centres_B[0], b = shape.centres_B[1];
+    const int n = std::max(2, static_cast<int>(std::ceil((b - a).norm() / (4 * shape.radius) - 1e-9)) + 1);
+    for (int i = 0; i < n; ++i) circles_B_.back().push_back(a + (b - a) * (static_cast<double>(i) / (n - 1)));
+  }
+  int keys = 0;
+  for (std::size_t si = 0; si < shapes_.size(); ++si) {
     key_offset_.push_back(keys);
-    keys += CandidateCount(shape) * static_cast<int>(obstacles_.size()) * kPointsPerPair;
+    keys += CandidateCount(static_cast<int>(si)) * static_cast<int>(obstacles_.size()) * kPointsPerPair;
   }
   bristles_.assign(keys, Bristle{});
   for (const ContactShape& shape : shapes_) {
@@ -282,14 +294,21 @@ void SoftContacts::QueryObstacle(int si, const Eigen::Isometry3d& X_WB, int b, d
   const ContactShape& shape = shapes_[si];
   const btCollisionObject& object = *obstacles_[b].object;
   thread_local std::vector<SphereContact> hits, rims;
+  const ContactObstacle& obstacle = obstacles_[b];
   auto query = [&](const Eigen::Vector3d& centre, double radius, std::vector<SphereContact>* found) {
     found->clear();
+    if (obstacle.cylinder) {  // the closed form (ContactObstacle says why)
+      const SphereBoxDistance d = DistanceSphereCylinder(*obstacle.cylinder, centre, radius);
+      if (d.distance <= skip_beyond) found->push_back({d.distance, d.normal_W, d.surface_point_W, -1});
+      return;
+    }
     QuerySphere(&narrowphase_->dispatcher, narrowphase_->info, object, centre, radius, skip_beyond,
-                kPointsPerPair, found,
-                obstacles_[b].triangle_normals_W.empty() ? nullptr : &obstacles_[b].triangle_normals_W);
+                kPointsPerPair, found, obstacle.triangle_normals_W.empty() ? nullptr : &obstacle.triangle_normals_W);
   };
+  double scale = 1;
   auto add = [&](int candidate, int rank, const Eigen::Vector3d& centre, const SphereContact& hit) {
     Candidate c;
+    c.scale = scale;
     c.key = Key(si, candidate, b, rank);
     c.centre_W = centre;
     c.distance = hit.distance;
@@ -305,17 +324,22 @@ void SoftContacts::QueryObstacle(int si, const Eigen::Isometry3d& X_WB, int b, d
     }
     return;
   }
-  // rounded cylinder: the obstacle's normals near each rim (the rim's bounding sphere), and per
-  // normal the rim points toward it; of each point's contacts the one along that normal
+  // rounded cylinder: the obstacle's normals near each circle (its bounding sphere), and per
+  // normal the circle's points toward it; of each point's contacts the one along that normal;
+  // an end circle's centre covers the middle of its end face
   const Eigen::Vector3d axis_W = X_WB.linear() * shape.axis_B;
+  const std::vector<Eigen::Vector3d>& circles = circles_B_[si];
+  scale = static_cast<double>(shape.centres_B.size()) / static_cast<double>(circles.size());
   std::vector<Eigen::Vector3d> points;
-  for (std::size_t i = 0; i < shape.centres_B.size(); ++i) {
-    const Eigen::Vector3d c = X_WB * shape.centres_B[i];
+  for (std::size_t i = 0; i < circles.size(); ++i) {
+    const Eigen::Vector3d c = X_WB * circles[i];
+    const bool end = i == 0 || i + 1 == circles.size();
     query(c, shape.rim_radius + shape.radius, &rims);
     const std::vector<SphereContact> normals = rims;
     for (std::size_t k = 0; k < normals.size(); ++k) {
       points.clear();
       RimPoints(shape, axis_W, c, normals[k].normal_W, &points);
+      if (end) points.push_back(c);
       for (std::size_t q = 0; q < points.size(); ++q) {
         if ((points[q] - c).norm() > 2 * shape.rim_radius + 1) continue;  // an unused slot
         query(points[q], shape.radius, &hits);
@@ -324,7 +348,7 @@ void SoftContacts::QueryObstacle(int si, const Eigen::Isometry3d& X_WB, int b, d
           if (h.normal_W.dot(normals[k].normal_W) > 0.70710678118654752 &&
               (!best || h.normal_W.dot(normals[k].normal_W) > best->normal_W.dot(normals[k].normal_W)))
             best = &h;
-        if (best) add(static_cast<int>(5 * i + q), static_cast<int>(k), points[q], *best);
+        if (best) add(static_cast<int>(6 * i + q), static_cast<int>(k), points[q], *best);
       }
     }
   }  std::sort(out->begin(), out->end(), [](const Candidate& x, const Candidate& y) { return x.key < y.key; });
@@ -354,7 +378,7 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
       w_free += h * (*free_acceleration)[link + 1].head<3>();
       v_free += h * (*free_acceleration)[link + 1].tail<3>();
     }
-    const int count = CandidateCount(shape);
+    const int count = CandidateCount(static_cast<int>(si));
     // spheres fixed in the body are the same for every box; rim points depend on the box
     const bool per_box = shape.kind == ContactShape::Kind::kRoundedCylinder;
     if (!per_box) Candidates(shape, X_WB, 0, &centres_);
@@ -379,29 +403,28 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
         continue;
       }
       candidates_.clear();
-      if (obstacle.box || obstacle.cylinder) {
+      if (obstacle.box) {
         // cull: the body's bounding sphere (about its COM, grown by what it can travel this step)
         // misses the box's bounding sphere, or the box itself
-        if (obstacle.box) {
-          const ContactBox& box = *obstacle.box;
-          const Eigen::Vector3d com_B = box_inverse_[b] * X_WB.translation();
-          if ((box.X_WB.translation() - X_WB.translation()).norm() > reach + box_reach_[b] ||
-              (com_B.cwiseAbs() - box.half_extents).cwiseMax(0.0).norm() > reach) {
-            forget(b);
-            continue;
-          }
+        const ContactBox& box = *obstacle.box;
+        const Eigen::Vector3d com_B = box_inverse_[b] * X_WB.translation();
+        if ((box.X_WB.translation() - X_WB.translation()).norm() > reach + box_reach_[b] ||
+            (com_B.cwiseAbs() - box.half_extents).cwiseMax(0.0).norm() > reach) {
+          forget(b);
+          continue;
         }
         if (per_box) Candidates(shape, X_WB, b, &centres_);
-        for (int j = 0; j < count; ++j) {
+        const int points = static_cast<int>(centres_.size());
+        for (int j = 0; j < points; ++j) {
           const SphereBoxDistance d = ClosedFormDistance(b, centres_[j], shape.radius, skip_beyond);
           if (d.distance > skip_beyond) {
             bristles_[Key(static_cast<int>(si), j, b, 0)].touching = false;
             continue;
           }
-          candidates_.push_back({Key(static_cast<int>(si), j, b, 0), centres_[j], d.distance, d.normal_W, d.surface_point_W});
+          candidates_.push_back({1.0, Key(static_cast<int>(si), j, b, 0), centres_[j], d.distance, d.normal_W, d.surface_point_W});
         }
       } else {
-        // Bullet's narrowphase; the keys it does not return are not touching
+        // Bullet's narrowphase (or a cylinder's closed form); the keys not returned are not touching
         QueryObstacle(static_cast<int>(si), X_WB, b, skip_beyond, &candidates_);
         std::size_t next = 0;
         for (int j = 0; j < count; ++j)
@@ -439,8 +462,8 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
         // while the point crosses the gap within the step would let it sink unresisted (both
         // gained energy at landings with a stiff damper); touching up to h v early is the price
         a.delta = a.speculative ? 0.0 : -d.distance;
-        a.k = shape.stiffness;
-        a.c = shape.damping;
+        a.k = d.scale * shape.stiffness;
+        a.c = d.scale * shape.damping;
         a.mu = std::min(shape.friction, obstacle.friction);
         const bool fresh = !bristle.touching;
         if (fresh) {

@@ -234,6 +234,7 @@ class SoftContacts {
   };
   // A contact sphere near obstacle b: its key, centre and the obstacle's distance, normal, point.
   struct Candidate {
+    double scale = 1;  // of the shape's stiffness and damping (a shell's side circles share them)
     int key = 0;
     Eigen::Vector3d centre_W;
     double distance = 0;
@@ -256,7 +257,7 @@ class SoftContacts {
                                        double skip_beyond = std::numeric_limits<double>::infinity()) const;
   // Obstacles whose bounds meet the sphere (centre, radius), ascending: the broadphase's answer.
   void NearObstacles(const Eigen::Vector3d& centre_W, double radius, std::vector<int>* out) const;
-  static int CandidateCount(const ContactShape& shape);
+  int CandidateCount(int shape_index) const;
   Eigen::Matrix3d Impedance(const Active& a) const;  // D of the current mode
   // The mode and slide damper a contact's end-of-step force and velocity (force, v_end) ask for,
   // updated in *mode, *damper (from a's, or Commit's copies for the next step); true if that
@@ -270,6 +271,14 @@ class SoftContacts {
   std::vector<ContactShape> shapes_;
   std::vector<ContactObstacle> obstacles_;
   std::vector<int> key_offset_;  // per shape, into bristles_
+  // per rounded-cylinder shape, the circles its contact points lie on against an obstacle that is
+  // not a box: the two rims and others between them, at most four roundings apart (body frame).
+  // Against a flat face the rims alone are exact; against a curved or faceted wall (a lumen, a
+  // post) the middle of the side, or of an end face, would touch first and sink unresisted: a
+  // capsule pressed into a bend's convex inner wall crossed it between its rims. The circles
+  // share the rims' stiffness (each point k * 2 / circles), so that a flat wall carries the shell
+  // as the rims alone do.
+  std::vector<std::vector<Eigen::Vector3d>> circles_B_;
   std::vector<double> shape_reach_, box_reach_;  // bounding-sphere radii about COM / box centre, m
   std::vector<Eigen::Isometry3d> box_inverse_;   // per obstacle, X_BW (world -> obstacle)
   std::vector<Eigen::AlignedBox3d> bounds_W_;    // per obstacle, its bounds (infinite: a plane)

@@ -51,6 +51,12 @@ class TriangleCollector : public btTriangleCallback {
   TriangleCollector(const btVector3& centre_M, double radius, double max_gap, std::vector<SphereContact>* points)
       : centre_M_(centre_M), sphere_(radius), max_gap_(max_gap), points_(points) {}
   void processTriangle(btVector3* v, int /*part*/, int index) override {
+    // a triangle whose plane lies beyond the sphere's reach cannot touch it (most of those the
+    // BVH returns: it answers for boxes): skipped before Bullet's test builds its shapes
+    const btVector3 n = (v[1] - v[0]).cross(v[2] - v[0]);
+    const btScalar reach = sphere_.getRadius() + max_gap_;
+    const btScalar height = n.dot(centre_M_ - v[0]);
+    if (height * height > reach * reach * n.length2()) return;
     btTriangleShape triangle(v[0], v[1], v[2]);
     SphereTriangleDetector detector(&sphere_, &triangle, max_gap_);
     btVector3 point, normal;
@@ -129,16 +135,17 @@ void QuerySphere(btCollisionDispatcher* dispatcher, const btDispatcherInfo& info
     if (triangle_normals_W && c.triangle >= 0 && c.triangle < static_cast<int>(triangle_normals_W->size()) &&
         !(c.normal_W.dot((*triangle_normals_W)[c.triangle]) > 0))
       continue;  // the back of a one-sided triangle
-    // after the deepest, only points inside a triangle's face: a sphere pressed into one face also
-    // reaches the edges of the triangles around it, whose nearest points (on those edges, with
-    // normals tilted along the surface) are not contacts of their own
-    if (out->size() > first && triangle_normals_W && c.triangle >= 0 &&
-        c.triangle < static_cast<int>(triangle_normals_W->size()) &&
-        !(c.normal_W.dot((*triangle_normals_W)[c.triangle]) > 1 - 1e-9))
-      continue;
+    // after the deepest, a point on or behind the tangent plane of a kept one is that contact
+    // seen from another triangle: a sphere pressed into one face also reaches the edges of the
+    // triangles around it (their nearest points lie on those edges, in the face's plane, with
+    // normals tilted along the surface). A second wall (a corner, a bend's far side) lies in
+    // front of it. Points whose normals are within 45 deg of a kept one's are the same contact.
     bool merged = false;
-    for (std::size_t k = first; k < out->size(); ++k)
-      merged = merged || (*out)[k].normal_W.dot(c.normal_W) > kMergeCosine;
+    for (std::size_t k = first; k < out->size(); ++k) {
+      const SphereContact& kept = (*out)[k];
+      merged = merged || kept.normal_W.dot(c.normal_W) > kMergeCosine ||
+               (c.point_W - kept.point_W).dot(kept.normal_W) <= 1e-3 * radius;
+    }
     if (merged) continue;
     out->push_back(c);
     if (static_cast<int>(out->size() - first) >= max_points) break;

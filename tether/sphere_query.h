@@ -32,8 +32,9 @@ struct SphereContact {
 // Appends to *out every point of `obstacle` within `max_gap` of the sphere, deepest first, merged
 // so that points whose normals are within 45 deg of a deeper one's are dropped (a sphere on the
 // shared edge of two triangles of a flat or gently curved mesh touches both at one place: one
-// contact, not two; a sphere in the corner of two walls keeps both), at most max_points. With
-// triangle normals (below), a point after the deepest must lie inside its triangle's face.
+// contact, not two; a sphere in the corner of two walls keeps both), or whose point lies on or
+// behind a deeper one's tangent plane (a sphere pressed into one face reaches the edges of the
+// triangles around it there), at most max_points.
 // triangle_normals_W: a mesh's triangles' normals (by triangle index, from their counter-clockwise
 // winding), which makes them one-sided: a triangle pushes only toward the side it faces (Bullet's
 // sphere-triangle test is two-sided, and a sphere near an edge of a closed mesh would also be

@@ -87,7 +87,7 @@ TEST(ArmContact, TheEpmLoweredOntoThePlateStopsTheRunAtTheStepOfContact) {
 }
 
 // The same plate as a 12-triangle mesh: Bullet's mesh narrowphase, behind the hull test that
-// skips the pair while the EPM is clear of the mesh's hull (sim/hull_culled_pairs.h), finds the
+// skips the pair while the EPM is clear of the mesh's hull (sim/mesh_culled_pairs.h), finds the
 // contact at the same step.
 TEST(ArmContact, TheEpmLoweredOntoAMeshPlateStopsTheRunAtTheStepOfContact) {
   const std::filesystem::path dir =

@@ -1,12 +1,12 @@
-// The hull test before Bullet's mesh narrowphase (see hull_culled_pairs.h).
-#include "sim/hull_culled_pairs.h"
+// The hull test before Bullet's mesh narrowphase (see mesh_culled_pairs.h).
+#include "sim/mesh_culled_pairs.h"
 
 #include <bullet/BulletCollision/BroadphaseCollision/btCollisionAlgorithm.h>
 #include <bullet/BulletCollision/BroadphaseCollision/btOverlappingPairCache.h>
 #include <bullet/BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
 #include <bullet/BulletCollision/CollisionDispatch/btCollisionObject.h>
 #include <bullet/BulletCollision/CollisionShapes/btCompoundShape.h>
-#include <bullet/BulletCollision/CollisionShapes/btConvexHullShape.h>
+#include <bullet/BulletCollision/CollisionShapes/btBoxShape.h>
 #include <bullet/BulletCollision/NarrowPhaseCollision/btGjkEpaPenetrationDepthSolver.h>
 #include <bullet/BulletCollision/NarrowPhaseCollision/btGjkPairDetector.h>
 #include <bullet/BulletCollision/NarrowPhaseCollision/btPersistentManifold.h>
@@ -16,16 +16,16 @@
 namespace capsim::sim {
 namespace {
 
-// A tag on the user index: the user pointer is a mesh hull (no other use of either here).
-constexpr int kMeshHullTag = 0x4d485348;  // "MHSH"
+// A tag on the user index: the user pointer is a MeshBound (no other use of either here).
+constexpr int kMeshBoundTag = 0x4d424e44;  // "MBND"
 
-const btConvexHullShape* HullOf(const btCollisionObject* o) {
-  return o->getUserIndex() == kMeshHullTag ? static_cast<const btConvexHullShape*>(o->getUserPointer()) : nullptr;
+const MeshBound* BoundOf(const btCollisionObject* o) {
+  return o->getUserIndex() == kMeshBoundTag ? static_cast<const MeshBound*>(o->getUserPointer()) : nullptr;
 }
 
-// Whether the convex shape at X may come within `reach` of the hull at X_hull (GJK distance,
+// Whether the convex shape at X may come within `reach` of the box at X_hull (GJK distance,
 // margins included; a penetration counts as near).
-bool Near(const btConvexShape* shape, const btTransform& X, const btConvexHullShape* hull,
+bool Near(const btConvexShape* shape, const btTransform& X, const btBoxShape* hull,
           const btTransform& X_hull, double reach) {
   btVoronoiSimplexSolver simplex;
   btGjkEpaPenetrationDepthSolver epa;
@@ -38,8 +38,10 @@ bool Near(const btConvexShape* shape, const btTransform& X, const btConvexHullSh
   return !result.m_hasResult || result.m_distance < reach;
 }
 
-// Whether any part of `body` may come within reach of the mesh's hull.
-bool MayTouch(const btCollisionObject* body, const btCollisionObject* mesh, const btConvexHullShape* hull) {
+// Whether any part of `body` may come within reach of the mesh's bound.
+bool MayTouch(const btCollisionObject* body, const btCollisionObject* mesh, const MeshBound* bound) {
+  const btBoxShape* hull = bound->box;
+  const btTransform X_hull = mesh->getWorldTransform() * bound->X_MB;
   // the manifold keeps points within the breaking threshold; the arm's contacts count from 0
   // depth: within a millimetre is near enough to hand the pair on
   constexpr double kReach = 1e-3;
@@ -50,20 +52,20 @@ bool MayTouch(const btCollisionObject* body, const btCollisionObject* mesh, cons
       const btCollisionShape* child = compound->getChildShape(i);
       if (!child->isConvex()) return true;
       if (Near(static_cast<const btConvexShape*>(child), body->getWorldTransform() * compound->getChildTransform(i),
-               hull, mesh->getWorldTransform(), kReach))
+               hull, X_hull, kReach))
         return true;
     }
     return false;
   }
   if (!shape->isConvex()) return true;
-  return Near(static_cast<const btConvexShape*>(shape), body->getWorldTransform(), hull, mesh->getWorldTransform(), kReach);
+  return Near(static_cast<const btConvexShape*>(shape), body->getWorldTransform(), hull, X_hull, kReach);
 }
 
-void HullCulledNearCallback(btBroadphasePair& pair, btCollisionDispatcher& dispatcher, const btDispatcherInfo& info) {
+void MeshCulledNearCallback(btBroadphasePair& pair, btCollisionDispatcher& dispatcher, const btDispatcherInfo& info) {
   const auto* a = static_cast<const btCollisionObject*>(pair.m_pProxy0->m_clientObject);
   const auto* b = static_cast<const btCollisionObject*>(pair.m_pProxy1->m_clientObject);
-  const btConvexHullShape* hull_a = HullOf(a);
-  const btConvexHullShape* hull_b = HullOf(b);
+  const MeshBound* hull_a = BoundOf(a);
+  const MeshBound* hull_b = BoundOf(b);
   const bool far = (hull_b && !hull_a && !MayTouch(a, b, hull_b)) || (hull_a && !hull_b && !MayTouch(b, a, hull_a));
   if (far) {
     if (pair.m_algorithm) {
@@ -78,13 +80,13 @@ void HullCulledNearCallback(btBroadphasePair& pair, btCollisionDispatcher& dispa
 
 }  // namespace
 
-void SetMeshHull(btCollisionObject* mesh_object, const btConvexHullShape* hull) {
-  mesh_object->setUserPointer(const_cast<btConvexHullShape*>(hull));
-  mesh_object->setUserIndex(kMeshHullTag);
+void SetMeshBound(btCollisionObject* mesh_object, const MeshBound* bound) {
+  mesh_object->setUserPointer(const_cast<MeshBound*>(bound));
+  mesh_object->setUserIndex(kMeshBoundTag);
 }
 
-void InstallHullCulledNearCallback(btCollisionDispatcher* dispatcher) {
-  dispatcher->setNearCallback(&HullCulledNearCallback);
+void InstallMeshCulledNearCallback(btCollisionDispatcher* dispatcher) {
+  dispatcher->setNearCallback(&MeshCulledNearCallback);
 }
 
 }  // namespace capsim::sim

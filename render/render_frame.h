@@ -32,6 +32,10 @@ struct DrawItem {
   Geometry geometry;
   Eigen::Isometry3d X_WG = Eigen::Isometry3d::Identity();  // pose of the geometry in world
   Color color;
+  // true: triangles facing away from the camera (counter-clockwise winding seen from behind) are
+  // not drawn. A lumen's triangles face its axis, so its near wall is open to the camera and the
+  // capsule inside shows through it (a cut-away view); a closed mesh looks the same either way.
+  bool cull_back_faces = false;
 };
 
 // A line through world points, drawn unlit on top of the shaded scene but depth-tested against it.

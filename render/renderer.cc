@@ -294,7 +294,12 @@ Image Renderer::Render(const RenderFrame& frame, const Camera& camera) {
     if (item.geometry.kind == Geometry::Kind::kMesh) {
       glScaled(item.geometry.scale.x(), item.geometry.scale.y(), item.geometry.scale.z());
     }
+    if (item.cull_back_faces) {
+      glEnable(GL_CULL_FACE);
+      glCullFace(GL_BACK);
+    }
     glCallList(MeshList(item));
+    glDisable(GL_CULL_FACE);
     glPopMatrix();
   }
   for (const Arrow& arrow : frame.arrows) DrawArrow(arrow);

@@ -154,3 +154,6 @@ expect:                       # measured: 2.49 / 5.38 mm, 0.036 / 0.156 rad, 1.0
   heading_error_max_rad: {max: 0.3}
   path_end_distance_mm: {max: 5.0}     # it reaches the end of the path
   arm_contact_steps: {max: 0}          # the EPM and the arm touch nothing
+
+render:                       # from in front and above the lumen, under the arm: the lumen's near
+  camera: {position: [0.32, -0.20, 0.30], target: [0.32, 0.06, 0.0], fov_deg: 40}   # wall is cut away

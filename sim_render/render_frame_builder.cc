@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "mesh/mesh_file.h"
 #include "scene/scene_chain.h"
 #include "scene/scene_error.h"
 #include "scene/scene_trajectory.h"
@@ -46,6 +47,40 @@ void AddBoxOutline(const BarrierSpec& box, render::Color color, std::vector<rend
     upright.color = color;
     out->push_back(upright);
   }
+}
+
+// A barrier that is not a box, drawn solid: spheres and cylinders (posts) as themselves, a mesh
+// (or a hull read from one) as its file with its back faces culled (a lumen shows its inside).
+// Planes and hulls given by points are not drawn.
+bool AddBarrier(const BarrierSpec& b, render::Color color, std::vector<render::DrawItem>* out) {
+  render::DrawItem item;
+  item.X_WG = b.pose.ToIsometry();
+  item.color = color;
+  using Shape = BarrierSpec::Shape;
+  switch (b.shape) {
+    case Shape::kSphere:
+      item.geometry.kind = render::Geometry::Kind::kSphere;
+      item.geometry.radius = b.radius;
+      break;
+    case Shape::kCylinder:
+      item.geometry.kind = render::Geometry::Kind::kCylinder;
+      item.geometry.radius = b.radius;
+      item.geometry.length = b.length;
+      break;
+    case Shape::kMesh:
+    case Shape::kHull:
+      if (b.mesh.empty()) return false;
+      item.geometry.kind = render::Geometry::Kind::kMesh;
+      item.geometry.mesh = b.mesh;
+      item.geometry.scale = Eigen::Vector3d::Constant(b.mesh_scale);
+      item.cull_back_faces = true;
+      break;
+    case Shape::kBox:
+    case Shape::kPlane:
+      return false;
+  }
+  out->push_back(item);
+  return true;
 }
 
 render::DrawItem FromUrdf(const UrdfGeometry& g, const Eigen::Isometry3d& X_WL) {
@@ -126,10 +161,29 @@ RenderFrameBuilder::RenderFrameBuilder(const Scene& scene) : scene_(scene) {
     bounds_W_.extend(CalcEpmPose(chain_, scene.arm.q0).translation());
   }
   for (const BarrierSpec& b : scene.barriers) {
-    if (b.shape != BarrierSpec::Shape::kBox) continue;  // the other shapes are not drawn (yet)
-    const Eigen::Vector3d c = b.pose.position, h = 0.5 * b.size;
-    bounds_W_.extend(c - h);
-    bounds_W_.extend(c + h);
+    const Eigen::Isometry3d X_WB = b.pose.ToIsometry();
+    Eigen::AlignedBox3d local;  // the barrier's bounds in its frame
+    switch (b.shape) {
+      case BarrierSpec::Shape::kBox: local.extend(-0.5 * b.size), local.extend(0.5 * b.size); break;
+      case BarrierSpec::Shape::kSphere:
+      case BarrierSpec::Shape::kCylinder:
+        local.extend(Eigen::Vector3d(-b.radius, -b.radius, -std::max(b.radius, 0.5 * b.length)));
+        local.extend(Eigen::Vector3d(b.radius, b.radius, std::max(b.radius, 0.5 * b.length)));
+        break;
+      case BarrierSpec::Shape::kHull:
+        for (const Eigen::Vector3d& p : b.points) local.extend(p);
+        if (b.mesh.empty()) break;
+        [[fallthrough]];
+      case BarrierSpec::Shape::kMesh: {
+        const mesh::TriangleMesh m = mesh::LoadMeshFile(b.mesh);
+        local.extend(b.mesh_scale * m.bounds.min());
+        local.extend(b.mesh_scale * m.bounds.max());
+        break;
+      }
+      case BarrierSpec::Shape::kPlane: break;  // unbounded: the rest frames it
+    }
+    if (local.isEmpty()) continue;
+    for (int c = 0; c < 8; ++c) bounds_W_.extend(X_WB * local.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
   }
   bounds_W_.extend(scene.capsule.initial.position);
   std::string error;
@@ -145,8 +199,10 @@ render::RenderFrame RenderFrameBuilder::Build(const FrameState& state) {
   render::RenderFrame frame;
   // static geometry: the floor is drawn with a flat colour, barriers as grey-blue outlines
   frame.items.push_back(Box(scene_.floor, Rgb(0.30, 0.30, 0.32)));
-  for (const BarrierSpec& b : scene_.barriers)
+  for (const BarrierSpec& b : scene_.barriers) {
     if (b.shape == BarrierSpec::Shape::kBox) AddBoxOutline(b, Rgb(0.55, 0.65, 0.80), &frame.polylines);
+    else AddBarrier(b, Rgb(0.85, 0.62, 0.60), &frame.items);
+  }
   if (urdf_ && state.q.size() == chain_.dof()) {
     const std::vector<Eigen::Isometry3d> X_WL = CalcUrdfLinkPoses(chain_, urdf_->links, state.q);
     for (std::size_t i = 0; i < urdf_->links.size(); ++i) {

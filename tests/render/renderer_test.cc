@@ -187,6 +187,56 @@ f 4 1 5 8
   EXPECT_NEAR(centroid.y(), expected->y(), 2.0);
 }
 
+// A closed box whose faces are wound to face inward (a room, or a lumen's wall) around a blue
+// sphere: drawn with its back faces culled, its near walls vanish and the sphere shows; drawn
+// whole, the box hides it.
+TEST(Renderer, CullingBackFacesOpensAnInwardFacingMeshToTheCamera) {
+  const std::string dir = testing::MakeTempDir("renderer_cull");
+  const std::string path = dir + "/room.obj";
+  // the block of the test above with every face's winding reversed: 20 mm, centred below
+  testing::WriteTextFile(path, R"(v -10 -10 -10
+v 10 -10 -10
+v 10 10 -10
+v -10 10 -10
+v -10 -10 10
+v 10 -10 10
+v 10 10 10
+v -10 10 10
+f 2 3 4 1
+f 8 7 6 5
+f 5 6 2 1
+f 6 7 3 2
+f 7 8 4 3
+f 8 5 1 4
+)");
+  RenderFrame frame;
+  DrawItem room;
+  room.geometry.kind = Geometry::Kind::kMesh;
+  room.geometry.mesh = path;
+  room.geometry.scale = Eigen::Vector3d::Constant(0.001);
+  room.color = {0.0f, 1.0f, 0.0f};
+  frame.items.push_back(room);
+  DrawItem ball;
+  ball.geometry.kind = Geometry::Kind::kSphere;
+  ball.geometry.radius = 0.004;
+  ball.color = {0.0f, 0.0f, 1.0f};
+  frame.items.push_back(ball);
+  Camera camera;
+  camera.position = {0.08, -0.06, 0.07};
+  camera.target = {0, 0, 0};
+  camera.fov_deg = 30;
+  Renderer renderer(SmallOptions());
+  Eigen::Vector2d centroid;
+  EXPECT_EQ(testing::PixelCentroid(renderer.Render(frame, camera), IsBlue, &centroid), 0);
+  frame.items[0].cull_back_faces = true;
+  const Image cut = renderer.Render(frame, camera);
+  ASSERT_GT(testing::PixelCentroid(cut, IsBlue, &centroid), 20);
+  const auto expected = ProjectToPixel(camera, kWidth, kHeight, Eigen::Vector3d::Zero());
+  EXPECT_NEAR(centroid.x(), expected->x(), 1.5);
+  EXPECT_NEAR(centroid.y(), expected->y(), 1.5);
+  EXPECT_GT(testing::PixelCentroid(cut, IsGreen, &centroid), 20);  // the far walls still drawn
+}
+
 TEST(Renderer, DrawsOverlaysWhereProjected) {
   RenderOptions options = SmallOptions();
   options.grid = false;

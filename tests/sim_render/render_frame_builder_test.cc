@@ -77,6 +77,26 @@ TEST(RenderFrameBuilderTest, CapsuleAndTetherItemsSitAtTheWorldPoses) {
   EXPECT_EQ(second.polylines.back().points_W.size(), 2u);
 }
 
+// A mesh barrier (the colon's lumen) is drawn as its file, scaled and posed, with its back faces
+// culled (its near wall cut away, so the capsule inside shows: tests/render checks the culling).
+TEST(RenderFrameBuilderTest, AMeshBarrierIsDrawnAsItsFileWithItsBackFacesCulled) {
+  const Scene scene = LoadScene(SourcePath("scenes/colon.yaml"), {});
+  ArmModel arm;
+  arm.chain = LoadSceneChain(scene);
+  World world(scene, &arm);
+  RenderFrameBuilder builder(scene);
+  const render::RenderFrame frame = builder.Build(FrameStateFromWorld(world));
+  int lumens = 0;
+  for (const render::DrawItem& item : frame.items) {
+    if (item.geometry.kind != render::Geometry::Kind::kMesh || item.geometry.mesh != scene.barriers[0].mesh) continue;
+    ++lumens;
+    EXPECT_TRUE(item.cull_back_faces);
+    EXPECT_EQ(item.geometry.scale, Eigen::Vector3d::Constant(scene.barriers[0].mesh_scale));
+    EXPECT_TRUE(item.X_WG.isApprox(scene.barriers[0].pose.ToIsometry()));
+  }
+  EXPECT_EQ(lumens, 1);
+}
+
 TEST(RenderFrameBuilderTest, LogHeaderColumnsDropTheUnits) {
   // a header as run_open_loop writes it (units in brackets)
   const LogColumns columns = ParseLogHeader("t [s],q1 [rad],epm_x [m],lateral_deviation [m],label");

@@ -77,6 +77,7 @@ struct TetherSpec {
   PoseSpec anchor;                  // pose of the tether root; the tether leaves along the anchor's +x;
                                     // key absent: laid straight behind the capsule (root = rear end - length * heading, +x = heading)
   bool anchor_fixed = true;         // true: root clamped at the anchor; false: free end (slides through barriers/posts)
+  bool self_contact = true;         // soft contacts: the tether touches itself and the capsule
   std::string mesh;                 // visual mesh of one link (absolute path after loading); empty: a primitive
   Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();  // mesh units to m, per axis (as URDF scale)
 };

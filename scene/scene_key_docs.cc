@@ -266,6 +266,8 @@ const std::vector<SceneKeyDoc>& SceneKeyDocs() {
       {"tether.anchor", "m, rad",
        "Pose of the tether root in W; the tether leaves along the anchor's +x. The root must lie outside every box and within tether.length of the capsule's rear end.",
        "laid straight behind the capsule: the root tether.length back from the capsule's rear end along its heading, +x = heading"},
+      {"tether.self_contact", "-",
+       "true: with physics.contact: soft, the tether touches itself (links that are not neighbours) and the capsule; false: it passes through them. Bullet's contact rows never see these contacts."},
       {"tether.anchor_fixed", "-", "true: the root is clamped at the anchor; false: the root is a free end (it can slide through barriers and posts)."},
       {"tether.bending_stiffness", "N m^2", "Bending stiffness EI of the tether."},
       {"tether.contact_damping", "N s/m per m", "Damping of the soft contacts per metre of tether (physics.contact: soft; unused with bullet)."},

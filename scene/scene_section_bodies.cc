@@ -110,6 +110,7 @@ void ParseTetherSection(const scene_yaml::SourceInfo& src, const YAML::Node& nod
     t.anchor = PoseSpec::FromIsometry(X_WK);
   }
   r.Read("anchor_fixed", &t.anchor_fixed);
+  r.Read("self_contact", &t.self_contact);
   r.ReadFile("mesh", &t.mesh, "the tether link's mesh");
   r.Read("mesh_scale", &t.mesh_scale, Range::Positive());
   r.Finish();

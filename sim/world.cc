@@ -210,6 +210,7 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
     throw SceneError(where + ": capsule.rolling_friction / spinning_friction: expected only with physics.contact: bullet (the soft contacts have no rolling resistance)");
   static_assert(PhysicsSpec::kMaxFrictionPasses == tether::SoftContacts::kMaxPasses);
   to.friction_passes = scene.physics.friction_passes;
+  to.self_contacts = scene.tether.self_contact;
   to.tether_contact_stiffness = scene.tether.contact_stiffness;
   to.tether_contact_damping = scene.tether.contact_damping;
   to.capsule_contact_stiffness = scene.capsule.contact_stiffness;

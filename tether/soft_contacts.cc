@@ -213,6 +213,15 @@ SoftContacts::~SoftContacts() = default;
 
 void SoftContacts::SetCollisionWorld(const btCollisionWorld* world) { world_ = world; }
 
+void SoftContacts::EnableSelfContacts(std::vector<SelfContactBody> bodies, std::vector<int> shape_of_body) {
+  if (bodies.size() != shape_of_body.size())
+    throw std::invalid_argument("SoftContacts: one shape per self-contact body expected");
+  for (int s : shape_of_body)
+    if (s < 0 || s >= static_cast<int>(shapes_.size())) throw std::invalid_argument("SoftContacts: no such shape");
+  self_ = std::make_unique<SelfContacts>(std::move(bodies));
+  shape_of_body_ = std::move(shape_of_body);
+}
+
 int SoftContacts::Key(int shape_index, int candidate, int obstacle, int rank) const {
   const int nb = static_cast<int>(obstacles_.size());
   return key_offset_[shape_index] + (candidate * nb + obstacle) * kPointsPerPair + rank;
@@ -362,7 +371,6 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
   active_.clear();
   BodyVelocities(body, &velocities_);  // also for the whole step's solve (body_velocities)
   const int nb = static_cast<int>(obstacles_.size());
-  if (nb == 0) return;
   for (size_t si = 0; si < shapes_.size(); ++si) {
     const ContactShape& shape = shapes_[si];
     const int link = shape.link;
@@ -388,6 +396,8 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
     // a point farther from an obstacle than it can travel is not a contact (with a margin over
     // round-off: the exact test below decides every pair it keeps)
     const double skip_beyond = 1e-9 + (1 + 1e-9) * travel;
+    travel_.resize(shapes_.size());
+    travel_[si] = travel;
     NearObstacles(X_WB.translation(), reach * (1 + 1e-9) + 1e-9, &near_);
     auto forget = [&](int b) {  // no contact of this shape with obstacle b in this step
       for (int j = 0; j < count; ++j)
@@ -465,32 +475,109 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
         a.k = d.scale * shape.stiffness;
         a.c = d.scale * shape.damping;
         a.mu = std::min(shape.friction, obstacle.friction);
-        const bool fresh = !bristle.touching;
-        if (fresh) {
-          bristle.touching = true;
-          bristle.s_W.setZero();
-          bristle.sliding = false;
-        }
-        // start from the mode the contact ended the last step in (most steps then need one pass);
-        // a new one from the mode its stick force at the unconstrained speed, k delta n - D v_p,
-        // asks for (with one pass nothing would correct a stick outside the cone in its first step:
-        // a point landing with a sideways speed on a frictionless floor would stop for a step)
-        if (bristle.sliding) {
-          a.mode = Mode::kSlide;
-          a.slide_damping = bristle.slide_damping;
-        } else if (fresh) {
-          a.force = a.k * a.delta * a.n - (a.c + h * a.k) * v_p_free;
-          a.v_end = v_p_free;
-          Reclassify(a, &a.mode, &a.slide_damping, true);
-        }
-        a.s = bristle.s_W - a.n * a.n.dot(bristle.s_W);  // onto today's tangent plane
-        active_.push_back(a);
+        Activate(&a, &bristle, v_p_free);
       }
     }
   }
+  if (self_) AddSelfContacts(body, h, free_acceleration);
+}
+
+void SoftContacts::Activate(Active* contact, Bristle* bristle, const Eigen::Vector3d& v_p_free) {
+  Active& a = *contact;
+  const bool fresh = !bristle->touching;
+  if (fresh) {
+    bristle->touching = true;
+    bristle->s_W.setZero();
+    bristle->sliding = false;
+  }
+  // start from the mode the contact ended the last step in (most steps then need one pass);
+  // a new one from the mode its stick force at the unconstrained speed, k delta n - D v_p,
+  // asks for (with one pass nothing would correct a stick outside the cone in its first step:
+  // a point landing with a sideways speed on a frictionless floor would stop for a step)
+  if (bristle->sliding) {
+    a.mode = Mode::kSlide;
+    a.slide_damping = bristle->slide_damping;
+  } else if (fresh) {
+    a.force = a.k * a.delta * a.n - (a.c + h_ * a.k) * v_p_free;
+    a.v_end = v_p_free;
+    Reclassify(a, &a.mode, &a.slide_damping, true);
+  }
+  a.s = bristle->s_W - a.n * a.n.dot(bristle->s_W);  // onto today's tangent plane
+  active_.push_back(a);
+}
+
+void SoftContacts::AddSelfContacts(const btMultiBody& body, double h,
+                                   const std::vector<Eigen::Matrix<double, 6, 1>>* free_acceleration) {
+  // a pair closes at most both bodies' travel within the step
+  double gap = 0;
+  for (double t : travel_) gap = std::max(gap, t);
+  self_->Find(body, 1e-9 + 2 * (1 + 1e-9) * gap, &self_points_);
+  std::vector<int> touching;
+  for (const SelfContactPoint& p : self_points_) {
+    const int sa = shape_of_body_[p.a], sb = shape_of_body_[p.b];
+    const ContactShape& A = shapes_[sa];
+    const ContactShape& B = shapes_[sb];
+    auto pose = [&](int link) -> btTransform {
+      return link < 0 ? body.getBaseWorldTransform() : body.getLink(link).m_cachedWorldTransform;
+    };
+    const Eigen::Vector3d com_a = ToEigen(pose(A.link).getOrigin()), com_b = ToEigen(pose(B.link).getOrigin());
+    // a body that does not roll takes the force on its axis (as against obstacles)
+    const Eigen::Vector3d r = (A.rolls ? p.point_a_W : Eigen::Vector3d(p.point_a_W + A.radius * p.normal_W)) - com_a;
+    const Eigen::Vector3d r_b = p.point_b_W - com_b;
+    auto point_velocity = [&](int link, const Eigen::Vector3d& rr, bool at_end) {
+      Eigen::Vector3d w = velocities_[link + 1].head<3>(), v = velocities_[link + 1].tail<3>();
+      if (at_end && free_acceleration) {
+        w += h * (*free_acceleration)[link + 1].head<3>();
+        v += h * (*free_acceleration)[link + 1].tail<3>();
+      }
+      return Eigen::Vector3d(v + w.cross(rr));
+    };
+    // relative to the other body, which keeps its free velocity through the step
+    const Eigen::Vector3d v_p = point_velocity(A.link, r, false) - point_velocity(B.link, r_b, true);
+    const Eigen::Vector3d v_p_free = point_velocity(A.link, r, true) - point_velocity(B.link, r_b, true);
+    const std::uint64_t pair_key = (static_cast<std::uint64_t>(p.a) << 32) | static_cast<std::uint32_t>(p.b);
+    auto [it, added] = pair_bristle_.emplace(pair_key, static_cast<int>(bristles_.size()));
+    if (added) bristles_.push_back(Bristle{});
+    Bristle& bristle = bristles_[it->second];
+    if (!(p.distance < 0) && !(p.distance < -h * p.normal_W.dot(v_p_free))) {
+      bristle.touching = false;
+      continue;
+    }
+    touching.push_back(it->second);
+    Active a;
+    a.speculative = p.distance >= 0;
+    a.key = it->second;
+    a.shape = sa;
+    a.link = A.link;
+    a.box = -1;
+    a.other_link = B.link;
+    a.r_other = r_b;
+    a.n = p.normal_W;
+    a.r = r;
+    a.v_free = v_p;
+    a.roll_axis = A.rolls ? Eigen::Vector3d::Zero() : Eigen::Vector3d(ToEigenRotation(pose(A.link)) * A.axis_B);
+    a.radius = A.radius;
+    a.w_free = velocities_[A.link + 1].head<3>() - velocities_[B.link + 1].head<3>();
+    a.delta = a.speculative ? 0.0 : -p.distance;
+    a.k = A.stiffness;
+    a.c = A.damping;
+    a.mu = std::min(A.friction, B.friction);
+    Activate(&a, &bristle, v_p_free);
+  }
+  // pairs touching at the last step and not now start afresh when they meet again
+  for (int key : pair_keys_touching_)
+    if (std::find(touching.begin(), touching.end(), key) == touching.end()) bristles_[key].touching = false;
+  pair_keys_touching_ = std::move(touching);
 }
 
 void SoftContacts::AddLoads(std::vector<BodyLoad>* loads) const {
+  // the reactions of the last step's pair contacts on their later bodies: external impulses
+  for (const Reaction& reaction : reactions_) {
+    BodyLoad& load = (*loads)[reaction.link + 1];
+    load.active = true;
+    load.force.head<3>() += h_ * reaction.r.cross(reaction.force);
+    load.force.tail<3>() += h_ * reaction.force;
+  }
   for (const Active& a : active_) {
     if (a.mode == Mode::kOff) continue;
     // Dm = t I + (D - t) n n^T (t: the tangential impedance; stick: t = D, isotropic). With
@@ -612,6 +699,7 @@ bool SoftContacts::Reclassify(const Active& a, Mode* mode, double* damper, bool 
 }
 
 void SoftContacts::Commit(const ArticulatedSolver& solver) {
+  reactions_.clear();
   for (Active& a : active_) {
     Bristle& bristle = bristles_[a.key];
     if (a.mode == Mode::kOff) {
@@ -653,6 +741,7 @@ void SoftContacts::Commit(const ArticulatedSolver& solver) {
     a.s_end = bristle.s_W;
     bristle.sliding = next_mode == Mode::kSlide;
     bristle.slide_damping = next_damping;
+    if (a.box < 0) reactions_.push_back({a.other_link, a.r_other, Eigen::Vector3d(-a.force)});
   }
 }
 

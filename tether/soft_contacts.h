@@ -75,6 +75,7 @@
 // defaults) and does not creep while it sticks (the bristle holds it).
 #include <limits>
 #include <memory>
+#include <cstdint>
 #include <optional>
 #include <unordered_map>
 #include <vector>
@@ -86,6 +87,7 @@ class btCollisionObject;
 class btCollisionWorld;
 
 #include "tether/articulated_solve.h"
+#include "tether/self_contacts.h"
 
 namespace capsim::tether {
 
@@ -179,6 +181,14 @@ class SoftContacts {
   // Obstacles in this collision world are found by its broadphase; without one (or for an
   // obstacle not in it), by their bounds, one by one. The world must outlive this.
   void SetCollisionWorld(const btCollisionWorld* world);
+  // Contacts of the bodies with each other (the tether with itself and the capsule): body i of
+  // `bodies` (in chain order) is shape shape_of_body[i]. A pair's contact acts, implicitly, on the
+  // body earlier in the chain (a tether link: the lighter), with the other seen as an obstacle
+  // moving at its free velocity; its reaction acts on the other body in the next step (a lag of
+  // one step, as friction's: momentum is exchanged in full, one step late). Friction as against
+  // obstacles, mu the smaller of the two bodies'.
+  void EnableSelfContacts(std::vector<SelfContactBody> bodies, std::vector<int> shape_of_body);
+  bool self_contacts() const { return self_ != nullptr; }
 
   // Start of a step h (positions cached by forwardKinematics; velocities v_free after Bullet's
   // pass, or the start-of-step v for the whole step, where the solve adds the rest): finds the
@@ -213,7 +223,9 @@ class SoftContacts {
     int key = 0;          // into bristles_
     int shape = 0;
     int link = 0;         // multibody link
-    int box = 0;          // obstacle
+    int box = 0;          // obstacle; -1: another body of the chain (other_link)
+    int other_link = 0;
+    Eigen::Vector3d r_other = Eigen::Vector3d::Zero();  // its contact point - its COM (W)
     Mode mode = Mode::kStick;
     Eigen::Vector3d n, r, s, v_free;  // normal, p - COM, bristle, point velocity (W)
     double delta = 0, k = 0, c = 0, mu = 0;  // delta < 0: a gap (speculative)
@@ -252,6 +264,12 @@ class SoftContacts {
   void QueryObstacle(int shape_index, const Eigen::Isometry3d& X_WB, int obstacle, double skip_beyond,
                      std::vector<Candidate>* out);
   int Key(int shape_index, int candidate, int obstacle, int rank) const;
+  // Starts a contact in the mode its bristle ended the last step in (a new one: in the mode its
+  // stick force at the free velocity asks for) and adds it to the step's contacts.
+  void Activate(Active* contact, Bristle* bristle, const Eigen::Vector3d& v_p_free);
+  // The pair contacts of the self-contact bodies (EnableSelfContacts), after the obstacles'.
+  void AddSelfContacts(const btMultiBody& body, double h,
+                       const std::vector<Eigen::Matrix<double, 6, 1>>* free_acceleration);
   // The closed form of obstacle b (a box or a cylinder).
   SphereBoxDistance ClosedFormDistance(int b, const Eigen::Vector3d& centre_W, double radius,
                                        double skip_beyond = std::numeric_limits<double>::infinity()) const;
@@ -288,6 +306,18 @@ class SoftContacts {
   std::unique_ptr<Narrowphase> narrowphase_;     // null: every obstacle is a box
   std::vector<int> near_;                        // scratch
   std::vector<Candidate> candidates_;            // scratch
+  // self contacts
+  std::unique_ptr<SelfContacts> self_;
+  std::vector<int> shape_of_body_;
+  std::vector<SelfContactPoint> self_points_;    // scratch
+  std::unordered_map<std::uint64_t, int> pair_bristle_;  // (body a, body b) -> index into bristles_
+  std::vector<int> pair_keys_touching_;          // bristles of pairs touching at the last Begin
+  struct Reaction {
+    int link = 0;
+    Eigen::Vector3d r = Eigen::Vector3d::Zero(), force = Eigen::Vector3d::Zero();  // W
+  };
+  std::vector<Reaction> reactions_;              // on the later bodies, from the last Commit
+  std::vector<double> travel_;                   // per shape, this step's reach, m
   double h_ = 0;
   std::vector<Bristle> bristles_;  // per (shape, candidate point, box)
   std::vector<Active> active_;

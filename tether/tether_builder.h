@@ -11,8 +11,9 @@
 //   clamped root: fixed base at the anchor (no mass), links 0..N-1 = tether links, link N = capsule.
 //   free root:    floating base = tether link 0, links 0..N-2 = tether links 1..N-1, link N-1 = capsule.
 //
-// Collision (docs/physics.md): the tether and the capsule collide with static geometry only
-// (explicit group and mask; never with each other or themselves). Tether links are capsule shapes
+// Collision (docs/physics.md): with Bullet's contact rows the tether and the capsule collide with
+// static geometry only (explicit group and mask; never with each other or themselves); with the
+// soft contacts also with each other (self_contacts). Tether links are capsule shapes
 // of the tether radius (their margin is that radius, so no extra margin); the capsule is a capsule
 // shape of the shell radius. Contacts are only turned into solver rows within contact_threshold.
 // Every body: linear/angular damping 0, max coordinate velocity raised, never sleeps.
@@ -72,6 +73,9 @@ struct TetherBuildOptions {
   bool soft_contacts = false;
   std::vector<ContactObstacle> soft_contact_obstacles;  // static; found by the world's broadphase
   int friction_passes = 1;                 // soft contacts' solves per step (SoftContacts)
+  // soft contacts: the tether touches itself (links that are not neighbours) and the capsule
+  // (SoftContacts::EnableSelfContacts)
+  bool self_contacts = true;
   double tether_contact_stiffness = 1e5;   // N/m per metre of tether
   double tether_contact_damping = 100;     // N s/m per metre of tether
   double capsule_contact_stiffness = 1e5;  // N/m per shell contact point

@@ -190,16 +190,23 @@ std::unique_ptr<btTriangleMesh> CubeTriangles(std::vector<Eigen::Vector3d>* norm
   return mesh;
 }
 
-TEST(SphereQuery, TriangleMeshCubeMatchesTheBoxAndGivesOneContactPerPlace) {
+// The cube above as a static mesh at SomePose(), queried one-sided (with its triangles' normals).
+struct MeshCube {
   const Eigen::Isometry3d X = SomePose();
   std::vector<Eigen::Vector3d> normals_B;
-  auto triangles = CubeTriangles(&normals_B);
-  btBvhTriangleMeshShape s(triangles.get(), true);
-  s.setMargin(0);
-  Query q(&s, X);
-  for (const Eigen::Vector3d& n : normals_B) {
-    q.triangle_normals_W.push_back(X.linear() * n);
+  std::unique_ptr<btTriangleMesh> triangles = CubeTriangles(&normals_B);
+  btBvhTriangleMeshShape shape{triangles.get(), true};
+  Query q{&shape, X};
+  MeshCube() {
+    shape.setMargin(0);
+    for (const Eigen::Vector3d& n : normals_B) q.triangle_normals_W.push_back(X.linear() * n);
   }
+};
+
+TEST(SphereQuery, TriangleMeshCubeMatchesTheBoxAndGivesOneContactPerPlace) {
+  MeshCube cube;
+  const Eigen::Isometry3d& X = cube.X;
+  Query& q = cube.q;
   ContactBox box;
   box.X_WB = X;
   box.half_extents = Eigen::Vector3d::Constant(0.01);
@@ -255,12 +262,10 @@ TEST(SphereQuery, ACornerOfTwoMeshWallsGivesTwoContacts) {
 // The mesh query calls Bullet's sphere-triangle test per triangle itself; the dispatcher's
 // convex-concave algorithm (what a collision world runs) must find the same points.
 TEST(SphereQuery, MeshQueryEqualsBulletsConvexConcaveAlgorithm) {
-  const Eigen::Isometry3d X = SomePose();
-  std::vector<Eigen::Vector3d> normals_B;
-  auto triangles = CubeTriangles(&normals_B);
-  btBvhTriangleMeshShape s(triangles.get(), true);
-  s.setMargin(0);
-  Query q(&s, X);
+  MeshCube cube;
+  const Eigen::Isometry3d& X = cube.X;
+  Query& q = cube.q;
+  const btBvhTriangleMeshShape& s = cube.shape;
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1, 1);
   const double r = 0.003, gap = 0.002;

@@ -110,7 +110,7 @@ std::vector<ArmContact> ArmColliders::Contacts() const {
     }
   }
   std::vector<ArmContact> out;
-  for (const auto& [key, depth] : deepest) out.push_back({names_[key.first], key.second, depth});
+  for (const auto& [key, depth] : deepest) out.push_back({names_[key.first], key.second, "", depth});
   return out;
 }
 

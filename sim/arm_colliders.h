@@ -26,7 +26,8 @@ constexpr int kGroupArm = 1 << 9;
 // One contact of an arm link with another body, as the collision detection of a step found it.
 struct ArmContact {
   std::string link;   // the URDF link
-  const btCollisionObject* other = nullptr;
+  const btCollisionObject* other = nullptr;  // null: other_name names it
+  std::string other_name;
   double depth = 0;   // m, > 0: penetration
 };
 
@@ -52,6 +53,8 @@ class ArmColliders {
   std::vector<ArmContact> Contacts() const;
   bool IsArm(const btCollisionObject* object) const;
   int size() const { return static_cast<int>(objects_.size()); }
+  const btCollisionObject& object(int k) const { return *objects_[static_cast<std::size_t>(k)]; }
+  const std::string& name(int k) const { return names_[static_cast<std::size_t>(k)]; }
 
  private:
   btCollisionWorld* world_;

@@ -240,7 +240,14 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
       arm_links_ = LoadUrdfArm(scene.arm.urdf).links;
       arm_colliders_ = std::make_unique<ArmColliders>(
           arm_links_, w, kGroupArm, tether::kGroupStatic | tether::kGroupTether | tether::kGroupCapsule);
-      arm_colliders_->SetPoses(CalcUrdfLinkPoses(arm_->chain(), arm_links_, arm_->q()));
+      // with the soft contacts the tether and the capsule have no colliders in this world: the
+      // arm's colliders are guests of their own collision world too, which finds those contacts
+      if (tether::SoftContacts* soft = tether_->soft_contacts()) {
+        if (tether::SelfContacts* self = soft->self_contact_world())
+          for (int k = 0; k < arm_colliders_->size(); ++k)
+            arm_guests_.push_back(self->AddGuest(arm_colliders_->object(k).getCollisionShape()));
+      }
+      PoseArmColliders();
       stop_on_arm_contact_ = scene.arm.stop_on_contact;
     }
   }
@@ -248,8 +255,8 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
 }
 
 World::~World() {
+  tether_.reset();  // removes itself from the Bullet world first (and its guests, the arm's shapes)
   arm_colliders_.reset();
-  tether_.reset();  // removes itself from the Bullet world first
   for (auto& obj : bt_->statics) bt_->world->removeCollisionObject(obj.get());
 }
 
@@ -311,7 +318,7 @@ StepResult World::Step() {
   StepResult result;
   if (arm_) arm_->ServoStep(q_target_, dt_);
   // the arm's colliders where the servo put it: this step's collision detection sees them there
-  if (arm_colliders_) arm_colliders_->SetPoses(CalcUrdfLinkPoses(arm_->chain(), arm_links_, arm_->q()));
+  if (arm_colliders_) PoseArmColliders();
   ApplyMagneticWrench(&result);
   if (!result.ok()) return result;
   tether_->springs()->ApplyExplicitTorques();
@@ -322,6 +329,14 @@ StepResult World::Step() {
   CheckState(&result);
   if (result.ok()) CheckArmContacts(&result);
   return result;
+}
+
+void World::PoseArmColliders() {
+  arm_colliders_->SetPoses(CalcUrdfLinkPoses(arm_->chain(), arm_links_, arm_->q()));
+  if (arm_guests_.empty()) return;
+  tether::SelfContacts* self = tether_->soft_contacts()->self_contact_world();
+  for (int k = 0; k < arm_colliders_->size(); ++k)
+    self->SetGuestPose(arm_guests_[k], ToEigen(arm_colliders_->object(k).getWorldTransform()));
 }
 
 std::string World::BodyName(const btCollisionObject* object) const {
@@ -340,7 +355,19 @@ std::string World::BodyName(const btCollisionObject* object) const {
 
 void World::CheckArmContacts(StepResult* result) {
   if (!arm_colliders_) return;
-  const std::vector<ArmContact> contacts = arm_colliders_->Contacts();
+  std::vector<ArmContact> contacts = arm_colliders_->Contacts();
+  if (!arm_guests_.empty()) {
+    // the tether and the capsule, from their own collision world (the soft contacts')
+    const tether::SelfContacts* self = tether_->soft_contacts()->self_contact_world();
+    for (const tether::SelfContacts::GuestContact& g : self->guest_contacts()) {
+      ArmContact c;
+      c.link = arm_colliders_->name(g.guest);
+      const int k = g.body;  // the chain's bodies: tether links 0..N-1, then the capsule
+      c.other_name = k == tether_->links() ? std::string("capsule") : "tether link " + std::to_string(k);
+      c.depth = g.depth;
+      contacts.push_back(c);
+    }
+  }
   if (contacts.empty()) return;
   const ArmContact* deepest = &contacts.front();
   for (const ArmContact& c : contacts) {
@@ -350,7 +377,8 @@ void World::CheckArmContacts(StepResult* result) {
   std::snprintf(depth_mm, sizeof depth_mm, "%.3g", 1e3 * deepest->depth);
   char t[32];
   std::snprintf(t, sizeof t, "%.3f", time_);
-  const std::string what = "link '" + deepest->link + "' touched '" + BodyName(deepest->other) +
+  const std::string other = deepest->other ? BodyName(deepest->other) : deepest->other_name;
+  const std::string what = "link '" + deepest->link + "' touched '" + other +
                            "' at t = " + t + " s, depth " + depth_mm + " mm";
   ++arm_contacts_.steps;
   if (arm_contacts_.first.empty()) arm_contacts_.first = what;

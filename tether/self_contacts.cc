@@ -19,11 +19,16 @@
 namespace capsim::tether {
 namespace {
 
-// Bodies joined in the chain (indices one apart) share their joint: never a contact.
+// Guests' user indices start here (the chain's bodies are 0, 1, ...).
+constexpr int kFirstGuest = 1 << 24;
+
+// Bodies joined in the chain (indices one apart) share their joint: never a contact; nor two
+// guests (the arm's links touch each other at their joints).
 struct SkipNeighbours : btOverlapFilterCallback {
   bool needBroadphaseCollision(btBroadphaseProxy* p0, btBroadphaseProxy* p1) const override {
     const int i = static_cast<const btCollisionObject*>(p0->m_clientObject)->getUserIndex();
     const int j = static_cast<const btCollisionObject*>(p1->m_clientObject)->getUserIndex();
+    if (i >= kFirstGuest && j >= kFirstGuest) return false;
     return std::abs(i - j) > 1;
   }
 };
@@ -48,6 +53,7 @@ struct SelfContacts::Bullet {
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btCollisionObject>> objects;
   std::vector<btTransform> X_BS;
+  std::vector<std::unique_ptr<btCollisionObject>> guests;
 };
 
 SelfContacts::SelfContacts(std::vector<SelfContactBody> bodies) : bodies_(std::move(bodies)), bt_(std::make_unique<Bullet>()) {
@@ -78,10 +84,28 @@ SelfContacts::SelfContacts(std::vector<SelfContactBody> bodies) : bodies_(std::m
 
 SelfContacts::~SelfContacts() {
   for (auto& o : bt_->objects) bt_->world.removeCollisionObject(o.get());
+  for (auto& o : bt_->guests) bt_->world.removeCollisionObject(o.get());
+}
+
+int SelfContacts::AddGuest(const btCollisionShape* shape) {
+  auto object = std::make_unique<btCollisionObject>();
+  object->setCollisionShape(const_cast<btCollisionShape*>(shape));
+  const int id = static_cast<int>(bt_->guests.size());
+  object->setUserIndex(kFirstGuest + id);
+  object->setCollisionFlags(object->getCollisionFlags() | btCollisionObject::CF_KINEMATIC_OBJECT);
+  object->setActivationState(DISABLE_DEACTIVATION);
+  bt_->world.addCollisionObject(object.get());
+  bt_->guests.push_back(std::move(object));
+  return id;
+}
+
+void SelfContacts::SetGuestPose(int guest, const Eigen::Isometry3d& X_WG) {
+  bt_->guests[static_cast<std::size_t>(guest)]->setWorldTransform(ToBullet(X_WG));
 }
 
 void SelfContacts::Find(const btMultiBody& body, double max_gap, std::vector<SelfContactPoint>* out) {
   out->clear();
+  guest_contacts_.clear();
   for (std::size_t i = 0; i < bodies_.size(); ++i) {
     const int link = bodies_[i].link;
     const btTransform& X_WB = link < 0 ? body.getBaseWorldTransform() : body.getLink(link).m_cachedWorldTransform;
@@ -97,7 +121,13 @@ void SelfContacts::Find(const btMultiBody& body, double max_gap, std::vector<Sel
       const btManifoldPoint& pt = manifold->getContactPoint(p);
       if (!deepest || pt.getDistance() < deepest->getDistance()) deepest = &pt;
     }
-    if (!deepest || !(deepest->getDistance() <= max_gap)) continue;
+    if (!deepest) continue;
+    if (i0 >= kFirstGuest || i1 >= kFirstGuest) {
+      if (deepest->getDistance() < 0)
+        guest_contacts_.push_back({std::max(i0, i1) - kFirstGuest, std::min(i0, i1), -deepest->getDistance()});
+      continue;
+    }
+    if (!(deepest->getDistance() <= max_gap)) continue;
     SelfContactPoint c;
     // Bullet's normal points from body 1 toward body 0
     const bool swap = i0 > i1;

@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 
+class btCollisionShape;
 class btMultiBody;
 
 namespace capsim::tether {
@@ -44,12 +45,25 @@ class SelfContacts {
   // The pairs closer than max_gap at the body's current poses (cached by forwardKinematics), one
   // point each (its deepest), ordered by (a, b).
   void Find(const btMultiBody& body, double max_gap, std::vector<SelfContactPoint>* out);
+
+  // Guests: bodies that are not the chain's (the arm's links and the EPM), posed by the caller,
+  // whose penetrations of the chain's bodies Find records (they push nothing). The shape must
+  // outlive this. Returns the guest's id, 0, 1, ...
+  int AddGuest(const btCollisionShape* shape);
+  void SetGuestPose(int guest, const Eigen::Isometry3d& X_WG);
+  struct GuestContact {
+    int guest = 0, body = 0;  // the guest and the chain's body (index into bodies())
+    double depth = 0;         // m, > 0
+  };
+  // The guests' penetrations found by the last Find, one per (guest, body) pair.
+  const std::vector<GuestContact>& guest_contacts() const { return guest_contacts_; }
   const std::vector<SelfContactBody>& bodies() const { return bodies_; }
 
  private:
   struct Bullet;
   std::vector<SelfContactBody> bodies_;
   std::unique_ptr<Bullet> bt_;
+  std::vector<GuestContact> guest_contacts_;
 };
 
 }  // namespace capsim::tether

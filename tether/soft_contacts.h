@@ -189,6 +189,7 @@ class SoftContacts {
   // obstacles, mu the smaller of the two bodies'.
   void EnableSelfContacts(std::vector<SelfContactBody> bodies, std::vector<int> shape_of_body);
   bool self_contacts() const { return self_ != nullptr; }
+  SelfContacts* self_contact_world() { return self_.get(); }  // null unless enabled
 
   // Start of a step h (positions cached by forwardKinematics; velocities v_free after Bullet's
   // pass, or the start-of-step v for the whole step, where the solve adds the rest): finds the

@@ -102,6 +102,7 @@ class TetherBody {
   // The soft contacts (null unless TetherBuildOptions::soft_contacts): shapes 0..N-1 the tether
   // links in order, shape N the capsule (if any).
   const SoftContacts* soft_contacts() const { return soft_contacts_.get(); }
+  SoftContacts* soft_contacts() { return soft_contacts_.get(); }
   // Index of the capsule's shape in soft_contacts()->shapes(), -1 without soft contacts or capsule.
   int capsule_contact_shape() const { return capsule_contact_shape_; }
 

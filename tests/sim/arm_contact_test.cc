@@ -103,6 +103,48 @@ TEST(ArmContact, TheEpmLoweredOntoAMeshPlateStopsTheRunAtTheStepOfContact) {
   std::filesystem::remove_all(dir);
 }
 
+// With the soft contacts the tether and the capsule have no colliders in the main world; the arm's
+// colliders are guests of their own collision world (tether/self_contacts.h). The EPM lowered onto
+// the tether lying on the floor (the plate removed, the capsule's magnet made negligible so that
+// nothing is pulled up) 20 cm behind the capsule stops the run at the step it reaches the tether's
+// top.
+TEST(ArmContact, TheEpmLoweredOntoTheTetherStopsTheRunNamingTheLink) {
+  ScriptedWorld sw(LoadScene(std::string(CAPSIM_SOURCE_DIR) + "/scenes/drag.yaml",
+                             {"barriers=[]", "capsule.magnet.remanence=1e-6",
+                              "script={waypoints: [{t: 0, epm_position: [0.2, 0, 0.12]}, "
+                              "{t: 1, epm_position: [0.0, 0, 0.12]}, {t: 5, epm_position: [0.0, 0, 0.04]}]}",
+                              "run.duration=5"}));
+  const Scene& scene = sw.scene;
+  const World& world = sw.world;
+  // the EPM's lowest point (its axis is horizontal, along x, 0.1 m long) above the highest tether
+  // surface under it (the links there lie flat on the floor; those near the capsule rise to its
+  // rear, 20 cm away)
+  auto gap = [&]() {
+    const Eigen::Isometry3d X_WE = world.X_WE();
+    const double a_z = std::abs(X_WE.linear()(2, 2));
+    const double lowest = X_WE.translation().z() - 0.5 * scene.epm.length * a_z -
+                          scene.epm.radius * std::sqrt(std::max(0.0, 1 - a_z * a_z));
+    double top = -HUGE_VAL;
+    for (int k = 0; k < world.tether().links(); ++k) {
+      const Eigen::Vector3d p = world.tether().LinkPosition(world.tether().TetherLinkIndex(k));
+      if (std::abs(p.x() - X_WE.translation().x()) < 0.5 * scene.epm.length + 0.01) top = std::max(top, p.z() + 0.5 * scene.tether.params.diameter);
+    }
+    return lowest - top;
+  };
+  double gap_before = HUGE_VAL;
+  StepResult r;
+  while (world.time() < scene.run.duration) {
+    gap_before = gap();
+    r = sw.Step();
+    if (!r.ok()) break;
+  }
+  ASSERT_EQ(r.status, StepStatus::kArmContact) << r.message;
+  EXPECT_THAT(r.message, HasSubstr("link 'epm' touched 'tether link "));
+  // found within the hull's margin of the cylinder and its faceting (0.19 mm), not the step before
+  EXPECT_LT(gap(), ArmColliders::kMargin + 1e-6);
+  EXPECT_GT(gap_before, ArmColliders::kMargin - 0.2e-3 - 1e-6);
+}
+
 TEST(ArmContact, ReportGoesOnAndCountsTheSteps) {
   ScriptedWorld sw(LoweringScene("report"));
   const Scene& scene = sw.scene;

@@ -5,7 +5,6 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <vector>
 
@@ -14,6 +13,7 @@
 #include "app/command_registry.h"
 #include "app/video_recorder.h"
 #include "sim/closed_loop.h"
+#include "sim/closed_loop_trials.h"
 
 namespace capsim::app {
 namespace {
@@ -41,15 +41,6 @@ class Progress {
   bool tty_;
 };
 
-void WriteJson(const std::filesystem::path& file, const nlohmann::json& j) {
-  const std::filesystem::path tmp = file.string() + ".tmp";
-  std::ofstream out(tmp);
-  out << j.dump(2) << "\n";
-  out.close();
-  if (!out) throw InputError(tmp.string() + ": cannot write");
-  std::filesystem::rename(tmp, file);
-}
-
 // A figure for the bounds' lines: four significant digits.
 std::string Num(double v) {
   char buf[32];
@@ -62,41 +53,19 @@ std::string Num(double v) {
 void RunClosedLoopTrials(const sim::Scene& scene, const sim::ArmModel& arm, const std::string& out,
                          int trials, const TrialOptions& options) {
   const std::filesystem::path dir(out);
-  std::vector<sim::ClosedLoopSamples> samples;
-  nlohmann::json per_trial = nlohmann::json::array();
-  std::vector<std::string> stopped;
   Progress progress(trials);
-  for (int k = 0; k < trials; ++k) {
-    sim::Scene trial = scene;
-    trial.run.seed = scene.run.seed + static_cast<std::uint64_t>(k);
-    const std::filesystem::path trial_dir = trials == 1 ? dir : dir / ("trial_" + std::to_string(k));
-    if (trials > 1 && !out.empty() && !options.scene_path.empty()) {
-      WriteRunSource(trial_dir.string(), options.scene_path, options.sets,
-                     static_cast<long long>(trial.run.seed));
-    }
-    const sim::ClosedLoopResult r =
-        sim::RunClosedLoop(trial, arm, trial_dir.string(), progress.For(k), options.on_step);
-    samples.push_back(r.samples);
-    nlohmann::json t = sim::MetricsJson(r.samples);
-    t["seed"] = trial.run.seed;
-    t["dir"] = trial_dir.string();
-    t["status"] = r.run.status;
-    per_trial.push_back(t);
-    if (!r.run.ok) {
-      stopped.push_back("trial " + std::to_string(k) + " (seed " + std::to_string(trial.run.seed) +
-                        ") stopped: " + r.run.status);
-    }
-  }
+  sim::TrialsOptions o;
+  o.on_step = options.on_step;
+  o.progress = [&](int k) { return progress.For(k); };
+  o.before_trial = [&](int, const std::string& trial_dir, const sim::Scene& trial) {
+    if (trials > 1 && !out.empty() && !options.scene_path.empty())
+      WriteRunSource(trial_dir, options.scene_path, options.sets, static_cast<long long>(trial.run.seed));
+  };
+  sim::TrialsResult result = sim::RunClosedLoopTrials(scene, arm, out, trials, o);
   progress.Done();
-  const sim::ClosedLoopSamples pooled = sim::PoolSamples(samples);
-  nlohmann::json summary = sim::MetricsJson(pooled);
-  if (trials > 1) {
-    summary["scene"] = scene.file;
-    summary["trials"] = per_trial;
-    summary["pooled"] = true;
-    summary["ok"] = stopped.empty();
-    WriteJson(dir / "summary.json", summary);
-  }
+  const sim::ClosedLoopSamples& pooled = result.pooled;
+  nlohmann::json& summary = result.summary;
+  const std::vector<std::string>& stopped = result.stopped;
   const std::vector<std::string> failed = sim::CheckExpect(scene, summary);
   if (failed.empty() && !scene.expect.empty()) summary["expect"] = "passed";
   auto get = [&](const char* key) {

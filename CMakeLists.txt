@@ -44,6 +44,11 @@ endif()
 
 if(CAPSIM_WITH_TESTS)
   enable_testing()
+endif()
+if(CAPSIM_WITH_SIM)
+  add_subdirectory(python)  # the Python module capsim (pybind11), its pytest suite
+endif()
+if(CAPSIM_WITH_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)

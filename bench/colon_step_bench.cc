@@ -17,6 +17,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench/bench_scenes.h"
 #include "scene/scene_chain.h"
 #include "scene/scene_loader.h"
 #include "sim/world.h"
@@ -25,24 +26,8 @@ namespace {
 
 using capsim::sim::Scene;
 
-// The scene next to this source file (CMake passes absolute source paths).
-std::string ColonPath() {
-  const std::string here = __FILE__;
-  return here.substr(0, here.rfind('/')) + "/../scenes/colon.yaml";
-}
-
-std::vector<std::string> ExtraOverrides() {
-  std::vector<std::string> out;
-  const char* env = std::getenv("CAPSIM_BENCH_SET");
-  if (!env) return out;
-  std::string s = env;
-  for (std::size_t start = 0; start <= s.size();) {
-    const std::size_t end = std::min(s.find(';', start), s.size());
-    if (end > start) out.push_back(s.substr(start, end - start));
-    start = end + 1;
-  }
-  return out;
-}
+std::string ColonPath() { return capsim::bench::ScenePath("colon.yaml"); }
+using capsim::bench::ExtraOverrides;
 
 // Round-trips a double: the loader checks that the root is within tether.length of the capsule's
 // rear end, which six decimals could miss by rounding.

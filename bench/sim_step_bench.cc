@@ -18,6 +18,7 @@
 #include <benchmark/benchmark.h>
 
 #include "sim/run_open_loop.h"
+#include "bench/bench_scenes.h"
 #include "scene/scene_chain.h"
 #include "scene/scene_loader.h"
 #include "sim/world.h"
@@ -26,24 +27,8 @@ namespace {
 
 using capsim::sim::Scene;
 
-// The scene next to this source file (CMake passes absolute source paths).
-std::string DragPath() {
-  const std::string here = __FILE__;
-  return here.substr(0, here.rfind('/')) + "/../scenes/drag.yaml";
-}
-
-std::vector<std::string> ExtraOverrides() {
-  std::vector<std::string> out;
-  const char* env = std::getenv("CAPSIM_BENCH_SET");
-  if (!env) return out;
-  std::string s = env;
-  for (std::size_t start = 0; start <= s.size();) {
-    const std::size_t end = std::min(s.find(';', start), s.size());
-    if (end > start) out.push_back(s.substr(start, end - start));
-    start = end + 1;
-  }
-  return out;
-}
+std::string DragPath() { return capsim::bench::ScenePath("drag.yaml"); }
+using capsim::bench::ExtraOverrides;
 
 Scene StepScene(int links, bool on_floor) {
   // keep the tether's link length at 20 mm: the root moves back with the length.

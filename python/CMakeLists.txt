@@ -7,7 +7,7 @@ endif()
 set(PYBIND11_FINDPYTHON ON)
 find_package(Python COMPONENTS Interpreter Development REQUIRED)
 find_package(pybind11 CONFIG REQUIRED)
-pybind11_add_module(_capsim capsim_module.cc)
+pybind11_add_module(_capsim NO_EXTRAS capsim_module.cc)  # no LTO: its link step warned
 target_link_libraries(_capsim PRIVATE capsim::sim nlohmann_json::nlohmann_json)
 set(package_dir ${PROJECT_BINARY_DIR}/python/capsim)
 set_target_properties(_capsim PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})

@@ -42,6 +42,25 @@ btTransform ShapeInBody(const SelfContactBody& b) {
   return ToBullet(X);
 }
 
+// Bullet grows every object's bounds by gContactBreakingThreshold (2 cm) for its broadphase: for
+// 20 mm links that pairs each with the three next on either side, and every pair costs a
+// narrowphase test each step (a quarter of a colon step went here). This world grows them by the
+// gap the step's contacts can close instead.
+class TightWorld : public btCollisionWorld {
+ public:
+  using btCollisionWorld::btCollisionWorld;
+  double margin = 0;  // m
+  void updateAabbs() override {
+    const btVector3 grow(margin, margin, margin);
+    for (int i = 0; i < m_collisionObjects.size(); ++i) {
+      btCollisionObject* o = m_collisionObjects[i];
+      btVector3 lo, hi;
+      o->getCollisionShape()->getAabb(o->getWorldTransform(), lo, hi);
+      m_broadphasePairCache->setAabb(o->getBroadphaseHandle(), lo - grow, hi + grow, m_dispatcher1);
+    }
+  }
+};
+
 }  // namespace
 
 struct SelfContacts::Bullet {
@@ -49,7 +68,7 @@ struct SelfContacts::Bullet {
   btCollisionDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
   SkipNeighbours filter;
-  btCollisionWorld world{&dispatcher, &broadphase, &config};
+  TightWorld world{&dispatcher, &broadphase, &config};
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btCollisionObject>> objects;
   std::vector<btTransform> X_BS;
@@ -111,6 +130,7 @@ void SelfContacts::Find(const btMultiBody& body, double max_gap, std::vector<Sel
     const btTransform& X_WB = link < 0 ? body.getBaseWorldTransform() : body.getLink(link).m_cachedWorldTransform;
     bt_->objects[i]->setWorldTransform(X_WB * bt_->X_BS[i]);
   }
+  bt_->world.margin = 0.5 * max_gap + 1e-4;  // each object's share of the gap, and 0.1 mm
   bt_->world.performDiscreteCollisionDetection();
   btDispatcher* d = bt_->world.getDispatcher();
   for (int m = 0; m < d->getNumManifolds(); ++m) {

@@ -9,11 +9,9 @@
 #include <bullet/BulletCollision/CollisionDispatch/btCollisionObject.h>
 #include <bullet/BulletCollision/CollisionDispatch/btCollisionObjectWrapper.h>
 #include <bullet/BulletCollision/CollisionDispatch/btManifoldResult.h>
-#include <bullet/BulletCollision/CollisionDispatch/SphereTriangleDetector.h>
 #include <bullet/BulletCollision/CollisionShapes/btBvhTriangleMeshShape.h>
 #include <bullet/BulletCollision/CollisionShapes/btSphereShape.h>
 #include <bullet/BulletCollision/CollisionShapes/btTriangleCallback.h>
-#include <bullet/BulletCollision/CollisionShapes/btTriangleShape.h>
 
 #include "tether/bullet_convert.h"
 
@@ -43,37 +41,62 @@ class PointCollector : public btManifoldResult {
 
 constexpr double kMergeCosine = 0.70710678118654752;  // cos 45 deg
 
-// A triangle mesh's triangles near the sphere, from its BVH, each through Bullet's sphere-triangle
-// test (the one its dispatcher runs per triangle, without building an algorithm for each), in the
-// mesh's frame M.
+// The point of triangle (a, b, c) nearest to p: Voronoi regions of its vertices, edges and face
+// (Ericson, Real-Time Collision Detection, 5.1.5), in the barycentric form that needs no square
+// roots.
+btVector3 ClosestPointOnTriangle(const btVector3& p, const btVector3& a, const btVector3& b, const btVector3& c) {
+  const btVector3 ab = b - a, ac = c - a, ap = p - a;
+  const btScalar d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const btVector3 bp = p - b;
+  const btScalar d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const btScalar vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+  const btVector3 cp = p - c;
+  const btScalar d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const btScalar vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+  const btScalar va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  const btScalar denom = 1 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+// A triangle mesh's triangles near the sphere, from its BVH (Bullet's midphase), each tested by
+// its nearest point to the sphere's centre, in the mesh's frame M. This is what Bullet's
+// sphere-triangle test (SphereTriangleDetector) computes, without building a triangle shape and
+// a detector per triangle: a third of a colon step went there. Equal to Bullet's convex-concave
+// algorithm to 1e-12 m (SphereQuery.MeshQueryEqualsBulletsConvexConcaveAlgorithm).
 class TriangleCollector : public btTriangleCallback {
  public:
   TriangleCollector(const btVector3& centre_M, double radius, double max_gap, std::vector<SphereContact>* points)
-      : centre_M_(centre_M), sphere_(radius), max_gap_(max_gap), points_(points) {}
+      : centre_M_(centre_M), radius_(radius), reach_(radius + max_gap), points_(points) {}
   void processTriangle(btVector3* v, int /*part*/, int index) override {
-    // a triangle whose plane lies beyond the sphere's reach cannot touch it (most of those the
-    // BVH returns: it answers for boxes): skipped before Bullet's test builds its shapes
-    const btVector3 n = (v[1] - v[0]).cross(v[2] - v[0]);
-    const btScalar reach = sphere_.getRadius() + max_gap_;
-    const btScalar height = n.dot(centre_M_ - v[0]);
-    if (height * height > reach * reach * n.length2()) return;
-    btTriangleShape triangle(v[0], v[1], v[2]);
-    SphereTriangleDetector detector(&sphere_, &triangle, max_gap_);
-    btVector3 point, normal;
-    btScalar depth = 0, toi = 0;
-    if (!detector.collide(centre_M_, point, normal, depth, toi, max_gap_)) return;
+    const btVector3 q = ClosestPointOnTriangle(centre_M_, v[0], v[1], v[2]);
+    const btVector3 d = centre_M_ - q;
+    const btScalar d2 = d.length2();
+    if (!(d2 <= reach_ * reach_)) return;
     SphereContact c;
-    c.distance = depth;  // signed: distance - radius
-    c.normal_W = ToEigen(normal);
-    c.point_W = ToEigen(point);
+    const btScalar dist = btSqrt(d2);
+    btVector3 n;
+    if (dist > SIMD_EPSILON) {
+      n = d / dist;
+    } else {  // the centre on the triangle: its face normal (as Bullet's test)
+      n = (v[1] - v[0]).cross(v[2] - v[0]);
+      n.normalize();
+    }
+    c.distance = dist - radius_;
+    c.normal_W = ToEigen(n);
+    c.point_W = ToEigen(q);
     c.triangle = index;
     points_->push_back(c);
   }
 
  private:
   btVector3 centre_M_;
-  btSphereShape sphere_;
-  double max_gap_;
+  double radius_, reach_;
   std::vector<SphereContact>* points_;
 };
 

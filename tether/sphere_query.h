@@ -1,10 +1,10 @@
 #pragma once
 // Where a sphere touches, or comes within a gap of, a static Bullet collision object of any shape
 // (box, sphere, cylinder, plane, convex hull, triangle mesh), by Bullet's narrowphase:
-// - a triangle mesh: its BVH gives the triangles near the sphere and Bullet's sphere-triangle test
-//   (SphereTriangleDetector, the one the dispatcher's algorithm runs per triangle) each one's
-//   point; called directly, without the dispatcher's per-triangle algorithm objects (which cost
-//   ten times the test; tests/tether/sphere_query_test.cc checks both agree);
+// - a triangle mesh: its BVH gives the triangles near the sphere and each one's point nearest the
+//   centre (the point Bullet's sphere-triangle test finds, without the dispatcher's per-triangle
+//   algorithm and shape objects, which cost several times the test; tests/tether/sphere_query_test.cc
+//   checks both agree);
 // - any other shape: the algorithm Bullet's dispatcher picks for the pair (closed-form sphere-box
 //   and sphere-sphere, GJK for the other convex shapes). Bullet reports a separated pair only
 //   within its contact-breaking threshold (a fraction of the shapes' sizes), but every

@@ -265,6 +265,7 @@ ClosedLoopResult RunClosedLoop(const Scene& scene, const ArmModel& arm, const st
     (*j)["localization_noise_m"] = sigma;
     if (sensors_mode) (*j)["localization_method"] = scene.localization.sensors.method;
     (*j)["control_rate_Hz"] = scene.control.params.rate;
+    (*j)["metric_window_s"] = {t_metric0, t_metric1};
   };
   result.run = RunScene(scene, &arm, options);
   result.samples.simulated_time = result.run.simulated_time;

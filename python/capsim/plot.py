@@ -1,0 +1,168 @@
+"""Figures of a closed-loop run through matplotlib, as the paper's Fig. 6 and 7 show them.
+
+    python3 -m capsim.plot RUN_DIR --out FIG.pdf [--size 7x5] [--dpi 300]
+
+RUN_DIR is what `capsim run` (or capsim.run) wrote: a folder of trial_<k>/ folders (every trial
+is drawn) or one trial's folder. The format follows FIG's extension (pdf, svg, png). One figure,
+three panels:
+  - the path in the plane, equal axes: the desired path dashed, each trial's path thin, their mean
+    bold, and the spread of the lateral deviation about the desired path shaded at one and three
+    standard deviations over the trials (as the paper shades its runs);
+  - the lateral deviation against x (against the distance along the path where the path turns
+    back in x, as a lumen's does): each trial, their mean;
+  - the heading error in radians, against the same.
+Only the metric window is drawn (summary.json's metric_window_s: from the end of the start-up
+transient to the end of the path, over which the summary's figures are taken); units are mm and
+rad. Colours: Okabe-Ito (colour-blind safe).
+"""
+import argparse
+import json
+import os
+import sys
+
+import numpy as np
+
+from . import read_log
+
+OKABE_ITO = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000"]
+MEAN = OKABE_ITO[1]                                   # vermillion: the mean over the trials
+TRIALS = [OKABE_ITO[i] for i in (0, 2, 3, 4, 5, 6)]   # the trials' colours, never the mean's
+
+
+def trial_dirs(run_dir):
+    """The trial folders of a run folder (sorted by k), or [run_dir] for one trial's folder."""
+    subs = sorted((d for d in os.listdir(run_dir) if d.startswith("trial_") and
+                   os.path.isfile(os.path.join(run_dir, d, "log.csv"))),
+                  key=lambda d: int(d.split("_")[1]))
+    if subs:
+        return [os.path.join(run_dir, d) for d in subs]
+    if os.path.isfile(os.path.join(run_dir, "log.csv")):
+        return [run_dir]
+    raise FileNotFoundError(f"{run_dir}: no log.csv and no trial_<k>/log.csv: expected the folder of a closed-loop run")
+
+
+def _windowed(log, window):
+    keep = np.isfinite(log["lateral_deviation"])
+    if window is not None:
+        keep &= (log["t"] >= window[0] - 1e-9) & (log["t"] <= window[1] + 1e-9)
+    if not keep.any():
+        raise ValueError("the log has no metric samples (a run shorter than its start-up transient)")
+    return {k: v[keep] for k, v in log.items()}
+
+
+def figure(run_dir, size=(7.0, 7.5), title=None):
+    """The run's figure (matplotlib Figure) and the number of trials drawn."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    logs = []
+    for d in trial_dirs(run_dir):
+        summary = os.path.join(d, "summary.json")
+        window = json.load(open(summary)).get("metric_window_s") if os.path.isfile(summary) else None
+        logs.append(_windowed(read_log(os.path.join(d, "log.csv")), window))
+    for log in logs:
+        if "des_x" not in log:
+            raise ValueError(f"{run_dir}: not a closed-loop log (no des_x column)")
+    n = min(len(log["t"]) for log in logs)
+    logs = [{k: v[:n] for k, v in log.items()} for log in logs]  # trials stopped early: common part
+    plt.rcParams.update({"font.size": 9, "axes.labelsize": 9, "legend.fontsize": 8, "lines.linewidth": 1.2,
+                         "svg.fonttype": "none"})
+    fig, (ax_path, ax_lat, ax_head) = plt.subplots(3, 1, figsize=size, gridspec_kw={"height_ratios": [2.2, 1, 1]},
+                                                   constrained_layout=True)
+    des_x, des_y = logs[0]["des_x"], logs[0]["des_y"]
+    lateral = np.array([log["lateral_deviation"] for log in logs])  # signed, m
+    sd = lateral.std(axis=0)
+    # the path's left normal from the desired heading (in the plane)
+    hx, hy = logs[0]["des_hx"], logs[0]["des_hy"]
+    norm = np.hypot(hx, hy)
+    nx, ny = -hy / norm, hx / norm
+    mm = 1e3
+    for k, alpha in ((3, 0.18), (1, 0.35)):
+        # the band as a polygon: one side out, the other back
+        left = np.c_[des_x + k * sd * nx, des_y + k * sd * ny]
+        right = np.c_[des_x - k * sd * nx, des_y - k * sd * ny]
+        poly = np.vstack([left, right[::-1]]) * mm
+        ax_path.fill(poly[:, 0], poly[:, 1], color=OKABE_ITO[5], alpha=alpha, lw=0,
+                     label=f"desired +- {k} sd of the lateral deviation")
+    ax_path.plot(des_x * mm, des_y * mm, "--", color="black", lw=1.0, label="desired")
+    for i, log in enumerate(logs):
+        ax_path.plot(log["true_x"] * mm, log["true_y"] * mm, color=TRIALS[i % len(TRIALS)], lw=0.6,
+                     alpha=0.8, label=f"trial {i}" if len(logs) <= 4 else None)
+    mean_x = np.mean([log["true_x"] for log in logs], axis=0)
+    mean_y = np.mean([log["true_y"] for log in logs], axis=0)
+    ax_path.plot(mean_x * mm, mean_y * mm, color=MEAN, lw=1.8, label=f"mean of {len(logs)} trials")
+    ax_path.set_aspect("equal", adjustable="datalim")
+    # abscissa of the other panels: x while the desired path only moves forward in x, else the
+    # distance along it
+    if np.all(np.diff(des_x) >= -1e-9):
+        along, along_label = des_x, "x of the desired point (mm)"
+    else:
+        along = np.r_[0, np.cumsum(np.hypot(np.diff(des_x), np.diff(des_y)))]
+        along_label = "distance along the path (mm)"
+    ax_path.set_xlabel("x (mm)")
+    ax_path.set_ylabel("y (mm)")
+    ax_path.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, frameon=False)
+    if title:
+        ax_path.set_title(title)
+
+    for i, log in enumerate(logs):
+        ax_lat.plot(along * mm, log["lateral_deviation"] * mm, color=TRIALS[i % len(TRIALS)], lw=0.6, alpha=0.8)
+    ax_lat.plot(along * mm, lateral.mean(axis=0) * mm, color=MEAN, lw=1.6, label="mean")
+    ax_lat.axhline(0, color="black", lw=0.6, ls="--")
+    ax_lat.set_xlabel(along_label)
+    ax_lat.set_ylabel("lateral deviation (mm)")
+    ax_lat.legend(loc="best", frameon=False)
+
+    for i, log in enumerate(logs):
+        ax_head.plot(along * mm, log["heading_error"], color=TRIALS[i % len(TRIALS)], lw=0.6, alpha=0.8)
+    ax_head.plot(along * mm, np.mean([log["heading_error"] for log in logs], axis=0), color=MEAN, lw=1.6,
+                 label="mean")
+    ax_head.set_xlabel(along_label)
+    ax_head.set_ylabel("heading error (rad)")
+    ax_head.set_ylim(bottom=0)
+    ax_head.legend(loc="best", frameon=False)
+    return fig, len(logs)
+
+
+def save(run_dir, out, size=(7.0, 7.5), dpi=200, title=None):
+    """Writes the run's figure to `out` (pdf, svg or png by its extension); returns the trials drawn."""
+    ext = os.path.splitext(out)[1].lower().lstrip(".")
+    if ext not in ("pdf", "svg", "png"):
+        raise ValueError(f"{out}: expected a .pdf, .svg or .png file name")
+    fig, trials = figure(run_dir, size=size, title=title)
+    fig.savefig(out, dpi=dpi, format=ext)
+    import matplotlib.pyplot as plt
+    plt.close(fig)
+    return trials
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="python3 -m capsim.plot", description=__doc__.split("\n\n")[0])
+    p.add_argument("run_dir", help="a closed-loop run's folder (all its trials) or one trial's")
+    p.add_argument("--out", required=True, help="figure file: .pdf, .svg or .png")
+    p.add_argument("--size", default="7x7.5", help="width x height in inches (default 7x7.5)")
+    p.add_argument("--dpi", type=float, default=200, help="resolution of a png (default 200)")
+    p.add_argument("--title", default=None)
+    a = p.parse_args(argv)
+    try:
+        w, h = (float(x) for x in a.size.lower().split("x"))
+        if not (w > 0 and h > 0 and np.isfinite(w) and np.isfinite(h)):
+            raise ValueError
+    except ValueError:
+        print(f"capsim.plot: --size: expected WIDTHxHEIGHT in inches, both > 0, got '{a.size}'", file=sys.stderr)
+        return 2
+    if not (a.dpi > 0 and np.isfinite(a.dpi)):
+        print(f"capsim.plot: --dpi: expected a number > 0, got {a.dpi}", file=sys.stderr)
+        return 2
+    try:
+        trials = save(a.run_dir, a.out, size=(w, h), dpi=a.dpi, title=a.title)
+    except (OSError, ValueError) as e:
+        print(f"capsim.plot: {e}", file=sys.stderr)
+        return 2
+    print(f"{a.out}: {trials} trial(s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

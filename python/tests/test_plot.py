@@ -1,0 +1,67 @@
+"""capsim.plot: the figure of a multi-trial run has its three panels, one line per trial plus the
+desired path and the mean, labels in mm and rad, and is written as PDF, SVG and PNG at the size and
+DPI asked for; bad arguments are one line and exit 2."""
+import os
+import struct
+
+import pytest
+
+import capsim
+from capsim import plot
+
+SOURCE = os.environ.get("CAPSIM_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("plot") / "line"
+    scene = capsim.load_scene(os.path.join(SOURCE, "scenes", "line.yaml"), {"run.duration": 8.0})
+    capsim.run(scene, out=out, trials=3)
+    return str(out)
+
+
+def test_the_figure_draws_every_trial_the_desired_path_and_the_mean(run_dir):
+    fig, trials = plot.figure(run_dir)
+    assert trials == 3
+    path, lateral, heading = fig.axes
+    assert len(path.lines) == trials + 2          # desired, the trials, their mean
+    assert len(lateral.lines) == trials + 2       # the trials, the mean, the zero line
+    assert len(heading.lines) == trials + 1
+    assert len(path.patches) == 2                 # the 1 and 3 sd bands
+    assert path.get_xlabel() == "x (mm)" and path.get_ylabel() == "y (mm)"
+    assert lateral.get_ylabel() == "lateral deviation (mm)"
+    assert heading.get_ylabel() == "heading error (rad)"
+    assert path.get_aspect() == 1.0               # equal axes
+    labels = [t.get_text() for t in path.get_legend().get_texts()]
+    assert "desired" in labels and "mean of 3 trials" in labels
+    # the desired path is dashed, the trials solid
+    assert path.lines[0].get_linestyle() == "--" and path.lines[1].get_linestyle() == "-"
+
+
+def test_one_trial_folder_draws_that_trial(run_dir):
+    _, trials = plot.figure(os.path.join(run_dir, "trial_1"))
+    assert trials == 1
+
+
+def test_pdf_svg_and_png_are_written_at_the_size_asked(run_dir, tmp_path):
+    for ext, magic in (("pdf", b"%PDF"), ("svg", b"<?xml"), ("png", b"\x89PNG")):
+        out = str(tmp_path / f"fig.{ext}")
+        assert plot.main([run_dir, "--out", out, "--size", "5x6", "--dpi", "100"]) == 0
+        data = open(out, "rb").read()
+        assert data.startswith(magic), ext
+        if ext == "svg":
+            text = data.decode()
+            assert "lateral deviation (mm)" in text and "heading error (rad)" in text  # text, not paths
+        if ext == "png":
+            width, height = struct.unpack(">II", data[16:24])
+            assert (width, height) == (500, 600)
+
+
+def test_bad_arguments_are_one_line_and_exit_2(run_dir, tmp_path, capsys):
+    assert plot.main([run_dir, "--out", str(tmp_path / "fig.jpg")]) == 2
+    assert plot.main([run_dir, "--out", str(tmp_path / "f.pdf"), "--size", "0x5"]) == 2
+    assert plot.main([run_dir, "--out", str(tmp_path / "f.pdf"), "--dpi", "-1"]) == 2
+    assert plot.main([str(tmp_path), "--out", str(tmp_path / "f.pdf")]) == 2
+    err = capsys.readouterr().err.strip().split("\n")
+    assert len(err) == 4 and all(line.startswith("capsim.plot: ") for line in err)
+    assert not (tmp_path / "f.pdf").exists()

@@ -3,8 +3,10 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <stdexcept>
+#include <string>
 
-#include <bullet/BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
+#include <bullet/BulletCollision/BroadphaseCollision/btAxisSweep3.h>
 #include <bullet/BulletCollision/BroadphaseCollision/btOverlappingPairCache.h>
 #include <bullet/BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
 #include <bullet/BulletCollision/CollisionDispatch/btCollisionWorld.h>
@@ -21,6 +23,7 @@ namespace {
 
 // Guests' user indices start here (the chain's bodies are 0, 1, ...).
 constexpr int kFirstGuest = 1 << 24;
+constexpr int kMaxGuests = 64;  // an arm's links and the EPM
 
 // Bodies joined in the chain (indices one apart) share their joint: never a contact; nor two
 // guests (the arm's links touch each other at their joints).
@@ -64,9 +67,15 @@ class TightWorld : public btCollisionWorld {
 }  // namespace
 
 struct SelfContacts::Bullet {
+  // handles: the bodies and the guests to come
+  explicit Bullet(int handles)
+      : broadphase(btVector3(-50, -50, -50), btVector3(50, 50, 50),
+                   static_cast<unsigned short>(std::min(handles, 65000)), nullptr, true) {}
   btDefaultCollisionConfiguration config;
   btCollisionDispatcher dispatcher{&config};
-  btDbvtBroadphase broadphase;
+  // sweep and prune (its ends quantized to 1.5 mm, rounded outward): the chain moves a little
+  // each step, so the sorted ends barely change; Bullet's dbvt cost 5 us more per step at 30 links
+  btAxisSweep3 broadphase;
   SkipNeighbours filter;
   TightWorld world{&dispatcher, &broadphase, &config};
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
@@ -75,7 +84,8 @@ struct SelfContacts::Bullet {
   std::vector<std::unique_ptr<btCollisionObject>> guests;
 };
 
-SelfContacts::SelfContacts(std::vector<SelfContactBody> bodies) : bodies_(std::move(bodies)), bt_(std::make_unique<Bullet>()) {
+SelfContacts::SelfContacts(std::vector<SelfContactBody> bodies)
+    : bodies_(std::move(bodies)), bt_(std::make_unique<Bullet>(static_cast<int>(bodies_.size()) + kMaxGuests + 2)) {
   // the shapes' own breaking threshold (a fraction of their size) would drop a speculative gap:
   // points up to gContactBreakingThreshold apart are reported, Find keeps those within max_gap
   bt_->dispatcher.setDispatcherFlags(0);
@@ -107,6 +117,8 @@ SelfContacts::~SelfContacts() {
 }
 
 int SelfContacts::AddGuest(const btCollisionShape* shape) {
+  if (static_cast<int>(bt_->guests.size()) >= kMaxGuests)
+    throw std::length_error("SelfContacts: more than " + std::to_string(kMaxGuests) + " guests");
   auto object = std::make_unique<btCollisionObject>();
   object->setCollisionShape(const_cast<btCollisionShape*>(shape));
   const int id = static_cast<int>(bt_->guests.size());

@@ -109,6 +109,34 @@ double WorstGapOfADroppedColumn(bool self_contacts) {
   return worst;
 }
 
+// The pile's energy (kinetic, gravity, the joint springs' and the contacts' elastic energy) falls
+// over the drop: the contacts are passive although each pair's reaction reaches its later body a
+// step late. That lag holds a pair's impulse in transit between two steps, so a single step can
+// show a rise (up to 1.5 mJ here; none without self contacts); over every window of 5 steps the
+// energy falls: none may gain 1e-6 J (measured: the least fall is 0.15 uJ; the column starts with
+// 0.11 J).
+TEST(SelfContacts, ADroppedColumnLosesEnergyAsItPiles) {
+  Eigen::Isometry3d X_WR(Eigen::AngleAxisd(M_PI / 2 - 10 * M_PI / 180, Eigen::Vector3d::UnitY()));
+  X_WR.translation() = Eigen::Vector3d(0, 0, 0.002 + 0.003) - X_WR.linear() * Eigen::Vector3d(0.8, 0, 0);
+  Chain c(40, nullptr, X_WR, true);
+  auto energy = [&] {
+    return c.tether->KineticEnergy() + c.tether->GravityEnergy(Eigen::Vector3d(0, 0, -kG)) + c.tether->ElasticEnergy() +
+           c.tether->soft_contacts()->ElasticEnergy();
+  };
+  const double start = energy();
+  double window_start = start, worst_rise = -HUGE_VAL;
+  for (int i = 1; i <= 1500; ++i) {
+    ASSERT_TRUE(c.Step(1e-3));
+    if (i % 5 == 0) {
+      const double e = energy();
+      worst_rise = std::max(worst_rise, e - window_start);
+      window_start = e;
+    }
+  }
+  EXPECT_LT(worst_rise, 1e-6);
+  EXPECT_LT(energy(), start - 0.05);  // most of the height is gone
+}
+
 TEST(SelfContacts, ADroppedColumnPilesUpWithoutLinksPassingThroughEachOther) {
   const double with = WorstGapOfADroppedColumn(true);
   EXPECT_GT(with, -0.5e-3) << "links overlapped by " << -with * 1e3 << " mm";

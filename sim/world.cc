@@ -52,10 +52,8 @@ constexpr int kFirstBarrier = 1;
 // every other shape, through Bullet's narrowphase: the shell as spheres of its radius along its
 // axis (a pill: the shell contains it), 9 of them, 1/8 of the axis apart.
 void CheckCapsuleStartsOutside(const Scene& scene, const std::vector<tether::ContactObstacle>& obstacles,
-                               const std::string& where) {
+                               btCollisionDispatcher* dispatcher, const std::string& where) {
   constexpr double kPenetrationTolerance = 1e-4;  // m, as the loader's
-  btDefaultCollisionConfiguration config;
-  btCollisionDispatcher dispatcher(&config);
   btDispatcherInfo info;
   const Eigen::Isometry3d X_WC = scene.capsule.initial.ToIsometry();
   const double half = std::max(0.0, 0.5 * scene.capsule.length - scene.capsule.radius);
@@ -65,7 +63,7 @@ void CheckCapsuleStartsOutside(const Scene& scene, const std::vector<tether::Con
     double depth = 0;
     for (int k = 0; k <= 8; ++k) {
       hits.clear();
-      tether::QuerySphere(&dispatcher, info, *obstacles[b].object, X_WC * Eigen::Vector3d(0, 0, (k / 4.0 - 1) * half),
+      tether::QuerySphere(dispatcher, info, *obstacles[b].object, X_WC * Eigen::Vector3d(0, 0, (k / 4.0 - 1) * half),
                           scene.capsule.radius, 0, 1, &hits,
                           obstacles[b].triangle_normals_W.empty() ? nullptr : &obstacles[b].triangle_normals_W);
       if (!hits.empty()) depth = std::max(depth, -hits[0].distance);
@@ -181,7 +179,7 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
   add_static(scene.floor, "floor", false);
   for (std::size_t i = 0; i < scene.barriers.size(); ++i)
     add_static(scene.barriers[i], scene_yaml::Index("barriers", i), true);
-  CheckCapsuleStartsOutside(scene, obstacles, where);
+  CheckCapsuleStartsOutside(scene, obstacles, &bt_->dispatcher, where);
   world_box_.extend(scene.capsule.initial.position);
   world_box_.extend(scene.tether.anchor.position);
   world_box_.min().array() -= options.world_margin;

@@ -267,15 +267,13 @@ void SoftContacts::Candidates(const ContactShape& shape, const Eigen::Isometry3d
   const Eigen::Vector3d axis_W = X_WB.linear() * shape.axis_B;
   for (const Eigen::Vector3d& c_B : shape.centres_B) {
     const Eigen::Vector3d c = X_WB * c_B;
-    RimPoints(shape, axis_W, c, ClosedFormDistance(box_index, c, 0).normal_W, centres_W);
+    RimPoints(shape, axis_W, c, BoxDistance(box_index, c, 0).normal_W, centres_W);
   }
 }
 
-SphereBoxDistance SoftContacts::ClosedFormDistance(int b, const Eigen::Vector3d& centre_W, double radius,
-                                                   double skip_beyond) const {
-  const ContactObstacle& o = obstacles_[b];
-  if (o.box) return DistanceSphereBoxInBox(*o.box, box_inverse_[b], centre_W, radius, skip_beyond);
-  return DistanceSphereCylinder(*o.cylinder, centre_W, radius);
+SphereBoxDistance SoftContacts::BoxDistance(int b, const Eigen::Vector3d& centre_W, double radius,
+                                            double skip_beyond) const {
+  return DistanceSphereBoxInBox(*obstacles_[b].box, box_inverse_[b], centre_W, radius, skip_beyond);
 }
 
 void SoftContacts::RimPoints(const ContactShape& shape, const Eigen::Vector3d& axis_W,
@@ -426,7 +424,7 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
         if (per_box) Candidates(shape, X_WB, b, &centres_);
         const int points = static_cast<int>(centres_.size());
         for (int j = 0; j < points; ++j) {
-          const SphereBoxDistance d = ClosedFormDistance(b, centres_[j], shape.radius, skip_beyond);
+          const SphereBoxDistance d = BoxDistance(b, centres_[j], shape.radius, skip_beyond);
           if (d.distance > skip_beyond) {
             bristles_[Key(static_cast<int>(si), j, b, 0)].touching = false;
             continue;

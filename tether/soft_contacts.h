@@ -6,10 +6,12 @@
 // Finding the contacts. Bullet's broadphase (the collision world's, when one is set) gives the
 // obstacles whose bounds meet each body's bounding sphere grown by what it can travel in the step;
 // Bullet's narrowphase (tether/sphere_query.h) gives each contact sphere's distance, normal and
-// point on every such obstacle, with a mesh's triangles from its BVH. A box is the exception: its
-// sphere distance is the closed form DistanceSphereBox below, equal to Bullet's sphere-box
-// algorithm on its faces (Bullet's box rounds its edges by the shape margin; ours are sharp) and
-// several times faster (tests/tether/sphere_query_test.cc, bench/contact_query_bench.cc).
+// point on every such obstacle, with a mesh's triangles from its BVH. Boxes and cylinders are the
+// exceptions (ContactObstacle): a box's sphere distance is the closed form DistanceSphereBox
+// below, equal to Bullet's sphere-box algorithm on its faces (Bullet's box rounds its edges by the
+// shape margin; ours are sharp; tests/tether/sphere_query_test.cc), which keeps the shipped
+// scenes' numbers bit for bit; a cylinder's is DistanceSphereCylinder, exact where Bullet's GJK
+// is not.
 //
 // Why. Bullet's multibody contact rows each cost O(dofs) to build and to apply per iteration, so a
 // tether lying on the floor costs O(links^2) per step (about 1.3 ms at 40 links). And the rows
@@ -271,8 +273,8 @@ class SoftContacts {
   // The pair contacts of the self-contact bodies (EnableSelfContacts), after the obstacles'.
   void AddSelfContacts(const btMultiBody& body, double h,
                        const std::vector<Eigen::Matrix<double, 6, 1>>* free_acceleration);
-  // The closed form of obstacle b (a box or a cylinder).
-  SphereBoxDistance ClosedFormDistance(int b, const Eigen::Vector3d& centre_W, double radius,
+  // The closed form of box obstacle b (cylinders take the generic path, QueryObstacle).
+  SphereBoxDistance BoxDistance(int b, const Eigen::Vector3d& centre_W, double radius,
                                        double skip_beyond = std::numeric_limits<double>::infinity()) const;
   // Obstacles whose bounds meet the sphere (centre, radius), ascending: the broadphase's answer.
   void NearObstacles(const Eigen::Vector3d& centre_W, double radius, std::vector<int>* out) const;

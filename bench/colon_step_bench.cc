@@ -78,33 +78,12 @@ void BM_ColonStep(benchmark::State& state) {
   // settle for 0.5 s: the tether falls from its straight start onto the floor, the capsule is held
   // against the upper wall, and the contacts exist (the link positions no longer change after this)
   const int settle = static_cast<int>(std::lround(0.5 / scene.physics.dt));
-  for (int i = 0; i < settle; ++i) {
-    const auto r = world.Step();
-    if (!r.ok()) {
-      state.SkipWithError(r.message.c_str());
-      return;
-    }
-  }
+  if (!capsim::bench::Settle(state, world, settle)) return;
   const int on_lumen = LinksTouching(world, 1), on_floor = LinksTouching(world, 0);
-  long contacts = 0, passes = 0;
-  for (auto _ : state) {
-    const auto r = world.Step();
-    if (!r.ok()) {
-      state.SkipWithError(r.message.c_str());
-      break;
-    }
-    contacts += world.ContactPoints();
-    if (const auto* soft = world.tether().soft_contacts()) passes += soft->passes();
-  }
-  const double n = static_cast<double>(std::max<benchmark::IterationCount>(state.iterations(), 1));
-  state.counters["us_per_step"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * 1e-6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  capsim::bench::TimeSteps(state, world);
   // simulated seconds per second of CPU time: dt / step time
   state.counters["real_time_factor"] = benchmark::Counter(
       static_cast<double>(state.iterations()) * scene.physics.dt, benchmark::Counter::kIsRate);
-  state.counters["contacts"] = static_cast<double>(contacts) / n;
-  // soft contacts: articulated solves per step (1 + the stick/slide re-solves, soft_contacts.h)
-  state.counters["passes"] = static_cast<double>(passes) / n;
   // where the settled tether lies: links pressing on the lumen's wall and on the floor
   state.counters["links_on_lumen"] = on_lumen;
   state.counters["links_on_floor"] = on_floor;

@@ -61,29 +61,9 @@ void BM_Step(benchmark::State& state) {
     arm->chain = capsim::sim::LoadSceneChain(scene);
   }
   capsim::sim::World world(scene, arm.get());
-  for (int i = 0; i < 300; ++i) {  // settle: the contacts exist
-    const auto r = world.Step();
-    if (!r.ok()) {
-      state.SkipWithError(r.message.c_str());
-      return;
-    }
-  }
-  long contacts = 0, passes = 0;
-  for (auto _ : state) {
-    const auto r = world.Step();
-    if (!r.ok()) {
-      state.SkipWithError(r.message.c_str());
-      break;
-    }
-    contacts += world.ContactPoints();
-    if (const auto* soft = world.tether().soft_contacts()) passes += soft->passes();
-  }
+  if (!capsim::bench::Settle(state, world, 300)) return;  // settle: the contacts exist
+  capsim::bench::TimeSteps(state, world);
   state.SetLabel(on_floor ? "floor" : "barrier");
-  state.counters["us_per_step"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * 1e-6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["contacts"] = static_cast<double>(contacts) / std::max<benchmark::IterationCount>(state.iterations(), 1);
-  // soft contacts: articulated solves per step (1 + the stick/slide re-solves, soft_contacts.h)
-  state.counters["passes"] = static_cast<double>(passes) / std::max<benchmark::IterationCount>(state.iterations(), 1);
 }
 // args: links, arm (0/1), placement (0 floor, 1 barrier)
 BENCHMARK(BM_Step)->ArgsProduct({{10, 20, 30, 40, 80}, {0, 1}, {0, 1}})->Unit(benchmark::kMicrosecond)->MinTime(0.2);

@@ -85,9 +85,12 @@ void ArmColliders::SetPoses(const std::vector<Eigen::Isometry3d>& X_WL) {
   }
 }
 
-bool ArmColliders::IsArm(const btCollisionObject* object) const {
-  return std::any_of(objects_.begin(), objects_.end(),
-                     [object](const auto& o) { return o.get() == object; });
+bool ArmColliders::IsArm(const btCollisionObject* object) const { return IndexOf(object) >= 0; }
+
+int ArmColliders::IndexOf(const btCollisionObject* object) const {
+  for (std::size_t k = 0; k < objects_.size(); ++k)
+    if (objects_[k].get() == object) return static_cast<int>(k);
+  return -1;
 }
 
 std::vector<ArmContact> ArmColliders::Contacts() const {

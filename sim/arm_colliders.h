@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 
 #include "scene/urdf_chain_loader.h"
+#include "tether/collision_groups.h"
 
 class btCollisionObject;
 class btCollisionShape;
@@ -20,8 +21,7 @@ class btCollisionWorld;
 
 namespace capsim::sim {
 
-// The arm's collision group (tether/tether_builder.h has the others).
-constexpr int kGroupArm = 1 << 9;
+using tether::kGroupArm;  // tether/collision_groups.h has them all
 
 // One contact of an arm link with another body, as the collision detection of a step found it.
 struct ArmContact {
@@ -52,6 +52,7 @@ class ArmColliders {
   // of the last collision detection.
   std::vector<ArmContact> Contacts() const;
   bool IsArm(const btCollisionObject* object) const;
+  int IndexOf(const btCollisionObject* object) const;  // -1: not the arm's
   int size() const { return static_cast<int>(objects_.size()); }
   const btCollisionObject& object(int k) const { return *objects_[static_cast<std::size_t>(k)]; }
   const std::string& name(int k) const { return names_[static_cast<std::size_t>(k)]; }

@@ -13,6 +13,8 @@
 #include <bullet/BulletCollision/NarrowPhaseCollision/btPointCollector.h>
 #include <bullet/BulletCollision/NarrowPhaseCollision/btVoronoiSimplexSolver.h>
 
+#include "tether/chain_colliders.h"
+
 namespace capsim::sim {
 namespace {
 
@@ -62,6 +64,7 @@ bool MayTouch(const btCollisionObject* body, const btCollisionObject* mesh, cons
 }
 
 void MeshCulledNearCallback(btBroadphasePair& pair, btCollisionDispatcher& dispatcher, const btDispatcherInfo& info) {
+  if (tether::IsChainPair(pair)) return;  // the soft contacts' pass takes these
   const auto* a = static_cast<const btCollisionObject*>(pair.m_pProxy0->m_clientObject);
   const auto* b = static_cast<const btCollisionObject*>(pair.m_pProxy1->m_clientObject);
   const MeshBound* hull_a = BoundOf(a);

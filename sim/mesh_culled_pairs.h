@@ -8,7 +8,8 @@
 // (one GJK per child against a box; the mesh's convex hull would be tighter, but its hundreds of
 // vertices made the test itself a third of the step) and hands the pair to Bullet's own near
 // callback only when it might touch. A skipped pair's manifolds are cleared, as Bullet would have
-// refreshed them away, so that no contact point of an earlier step stays behind.
+// refreshed them away, so that no contact point of an earlier step stays behind. Pairs of the
+// soft contacts' bodies (tether::IsChainPair) are left to their own pass.
 #include <bullet/LinearMath/btTransform.h>
 
 class btBoxShape;

@@ -11,7 +11,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include <bullet/BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
+#include <bullet/BulletCollision/BroadphaseCollision/btAxisSweep3.h>
 #include <bullet/BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
 #include <bullet/BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
 #include <bullet/BulletCollision/CollisionDispatch/btManifoldResult.h>
@@ -82,7 +82,10 @@ void CheckCapsuleStartsOutside(const Scene& scene, const std::vector<tether::Con
 struct World::Bullet {
   btDefaultCollisionConfiguration config;
   btCollisionDispatcher dispatcher{&config};
-  btDbvtBroadphase broadphase;
+  // sweep and prune over the world's objects' sorted bounds: the tether's shapes move a little
+  // each step, so the sorted ends barely change, and its pairs are those of bounds that overlap
+  // (a dbvt's pairs are those of its fattened leaves: every link's next three on either side)
+  std::unique_ptr<btBroadphaseInterface> broadphase;
   btMultiBodyConstraintSolver solver;
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
   std::vector<BarrierShape> shapes;  // per statics
@@ -104,6 +107,16 @@ const char* StepStatusName(StepStatus s) {
 World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& options)
     : bt_(std::make_unique<Bullet>()), options_(options) {
   const std::string where = scene.file.empty() ? std::string("scene") : scene.file;
+  {
+    // handles: the floor, the barriers, the tether's links, its base and the capsule, the arm's
+    // links and the EPM; bounds quantized to 0.5 um over +-1 km (beyond it a body is clamped to the
+    // edge: still paired, only less tightly)
+    constexpr double kHalfSpan = 1000;
+    constexpr int kArmHandles = 256;
+    const auto handles = static_cast<unsigned int>(scene.barriers.size() + scene.tether.params.links + 3 + kArmHandles);
+    bt_->broadphase = std::make_unique<bt32BitAxisSweep3>(btVector3(-kHalfSpan, -kHalfSpan, -kHalfSpan),
+                                                          btVector3(kHalfSpan, kHalfSpan, kHalfSpan), handles);
+  }
   dt_ = scene.physics.dt;
   gravity_ = scene.physics.gravity;
   model_ = scene.magnetics.model;
@@ -117,7 +130,7 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
   gCalculateCombinedFrictionCallback = &MinFriction;
   gCalculateCombinedRollingFrictionCallback = &MaxRollingFriction;
   gCalculateCombinedSpinningFrictionCallback = &MaxSpinningFriction;
-  bt_->world = std::make_unique<tether::TetherDynamicsWorld>(&bt_->dispatcher, &bt_->broadphase,
+  bt_->world = std::make_unique<tether::TetherDynamicsWorld>(&bt_->dispatcher, bt_->broadphase.get(),
                                                               &bt_->solver, &bt_->config);
   btMultiBodyDynamicsWorld* w = bt_->world.get();
   InstallMeshCulledNearCallback(&bt_->dispatcher);
@@ -145,7 +158,7 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
     obj->setContactProcessingThreshold(options.contact_threshold);
     if (shape.bound) SetMeshBound(obj.get(), shape.bound.get());
     w->addCollisionObject(obj.get(), tether::kGroupStatic,
-                          tether::kGroupTether | tether::kGroupCapsule | kGroupArm);
+                          tether::kGroupTether | tether::kGroupCapsule | tether::kGroupChain | kGroupArm);
     static_names_.push_back(spec.name);
     if (spec.shape != BarrierSpec::Shape::kPlane) {  // a plane has no bounds
       btVector3 lo, hi;
@@ -236,15 +249,11 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
     if (!scene.arm.urdf.empty()) {
       // the links' collision geometry; the chain itself is the scene's (its base and EPM mount)
       arm_links_ = LoadUrdfArm(scene.arm.urdf).links;
+      // with the soft contacts, the tether's and the capsule's pairs with the arm are the chain's
+      // (kGroupChain), which reports the arm's penetrations as guests'
       arm_colliders_ = std::make_unique<ArmColliders>(
-          arm_links_, w, kGroupArm, tether::kGroupStatic | tether::kGroupTether | tether::kGroupCapsule);
-      // with the soft contacts the tether and the capsule have no colliders in this world: the
-      // arm's colliders are guests of their own collision world too, which finds those contacts
-      if (tether::SoftContacts* soft = tether_->soft_contacts()) {
-        if (tether::SelfContacts* self = soft->self_contact_world())
-          for (int k = 0; k < arm_colliders_->size(); ++k)
-            arm_guests_.push_back(self->AddGuest(arm_colliders_->object(k).getCollisionShape()));
-      }
+          arm_links_, w, kGroupArm,
+          tether::kGroupStatic | tether::kGroupTether | tether::kGroupCapsule | tether::kGroupChain);
       PoseArmColliders();
       stop_on_arm_contact_ = scene.arm.stop_on_contact;
     }
@@ -253,7 +262,7 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
 }
 
 World::~World() {
-  tether_.reset();  // removes itself from the Bullet world first (and its guests, the arm's shapes)
+  tether_.reset();  // removes itself (and its self contacts' shapes) from the Bullet world first
   arm_colliders_.reset();
   for (auto& obj : bt_->statics) bt_->world->removeCollisionObject(obj.get());
 }
@@ -331,10 +340,11 @@ StepResult World::Step() {
 
 void World::PoseArmColliders() {
   arm_colliders_->SetPoses(CalcUrdfLinkPoses(arm_->chain(), arm_links_, arm_->q()));
-  if (arm_guests_.empty()) return;
-  tether::SelfContacts* self = tether_->soft_contacts()->self_contact_world();
-  for (int k = 0; k < arm_colliders_->size(); ++k)
-    self->SetGuestPose(arm_guests_[k], ToEigen(arm_colliders_->object(k).getWorldTransform()));
+}
+
+std::string World::LinkName(int link) const {
+  if (link == tether_->capsule_link()) return "capsule";
+  return "tether link " + std::to_string(tether_->anchor_fixed() ? link : link + 1);
 }
 
 std::string World::BodyName(const btCollisionObject* object) const {
@@ -342,11 +352,7 @@ std::string World::BodyName(const btCollisionObject* object) const {
     if (bt_->statics[i].get() == object) return static_names_[i];
   }
   if (const auto* collider = btMultiBodyLinkCollider::upcast(object)) {
-    if (collider->m_multiBody == tether_->multibody()) {
-      const int link = collider->m_link;
-      if (link == tether_->capsule_link()) return "capsule";
-      return "tether link " + std::to_string(tether_->anchor_fixed() ? link : link + 1);
-    }
+    if (collider->m_multiBody == tether_->multibody()) return LinkName(collider->m_link);
   }
   return "another body";
 }
@@ -354,14 +360,15 @@ std::string World::BodyName(const btCollisionObject* object) const {
 void World::CheckArmContacts(StepResult* result) {
   if (!arm_colliders_) return;
   std::vector<ArmContact> contacts = arm_colliders_->Contacts();
-  if (!arm_guests_.empty()) {
-    // the tether and the capsule, from their own collision world (the soft contacts')
-    const tether::SelfContacts* self = tether_->soft_contacts()->self_contact_world();
-    for (const tether::SelfContacts::GuestContact& g : self->guest_contacts()) {
+  const tether::SoftContacts* soft = tether_->soft_contacts();
+  if (const tether::ChainColliders* chain = soft ? soft->chain() : nullptr) {
+    // the tether and the capsule: their pairs with the arm are the chain's
+    for (const tether::ChainColliders::GuestContact& g : chain->guest_contacts()) {
+      const int k_arm = arm_colliders_->IndexOf(g.guest);
+      if (k_arm < 0) continue;
       ArmContact c;
-      c.link = arm_colliders_->name(g.guest);
-      const int k = g.body;  // the chain's bodies: tether links 0..N-1, then the capsule
-      c.other_name = k == tether_->links() ? std::string("capsule") : "tether link " + std::to_string(k);
+      c.link = arm_colliders_->name(k_arm);
+      c.other_name = LinkName(chain->bodies()[static_cast<std::size_t>(g.body)].link);
       c.depth = g.depth;
       contacts.push_back(c);
     }
@@ -391,11 +398,6 @@ void World::CheckArmContacts(StepResult* result) {
 void World::CheckState(StepResult* result) const {
   const btMultiBody* mb = tether_->multibody();
   const std::string step = "step " + std::to_string(steps_) + " (t = " + std::to_string(time_) + " s): ";
-  auto body_name = [&](int link) -> std::string {
-    if (link == tether_->capsule_link()) return "capsule";
-    const int k = tether_->anchor_fixed() ? link : link + 1;
-    return "tether link " + std::to_string(k);
-  };
   const btScalar* v = mb->getVelocityVector();
   const int nv = 6 + mb->getNumDofs();
   for (int i = 0; i < nv; ++i) {
@@ -411,7 +413,7 @@ void World::CheckState(StepResult* result) const {
     for (int i = first; i < first + count; ++i) {
       if (std::abs(v[i]) > options_.blow_up_rate) {
         result->status = StepStatus::kBlowUp;
-        result->message = step + body_name(link) + ": generalized speed " + std::to_string(v[i]) +
+        result->message = step + LinkName(link) + ": generalized speed " + std::to_string(v[i]) +
                           " above the blow-up threshold " + std::to_string(options_.blow_up_rate);
         return;
       }
@@ -419,7 +421,7 @@ void World::CheckState(StepResult* result) const {
     const Eigen::Vector3d p = tether_->LinkPosition(link);
     if (!p.allFinite()) {
       result->status = StepStatus::kNonFinite;
-      result->message = step + body_name(link) + ": non-finite position";
+      result->message = step + LinkName(link) + ": non-finite position";
       return;
     }
   }

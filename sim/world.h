@@ -126,8 +126,9 @@ class World {
  private:
   void ApplyMagneticWrench(StepResult* result);
   void CheckArmContacts(StepResult* result);
-  void PoseArmColliders();  // in the world and, as guests, in the soft contacts' own
+  void PoseArmColliders();
   std::string BodyName(const btCollisionObject* object) const;
+  std::string LinkName(int link) const;  // a multibody link of the tether: "capsule", "tether link k"
   void CheckState(StepResult* result) const;
   Eigen::Vector3d ContactForceOn(const btCollisionObject* body_filter, bool barriers_only) const;
 
@@ -137,7 +138,6 @@ class World {
   std::unique_ptr<ArmBody> arm_;
   std::vector<UrdfLink> arm_links_;             // the URDF's links, posed by CalcUrdfLinkPoses
   std::unique_ptr<ArmColliders> arm_colliders_;
-  std::vector<int> arm_guests_;  // per arm collider, its guest id in the soft contacts' world
   bool stop_on_arm_contact_ = true;
   ArmContactReport arm_contacts_;
   std::vector<std::string> static_names_;       // per bt_->statics

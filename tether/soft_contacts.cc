@@ -2,6 +2,7 @@
 #include "tether/soft_contacts.h"
 #include "common/skew.h"
 #include "tether/bullet_convert.h"
+#include "tether/collision_groups.h"
 #include "tether/sphere_query.h"
 
 #include <algorithm>
@@ -211,15 +212,18 @@ SoftContacts::SoftContacts(std::vector<ContactShape> shapes, std::vector<Contact
 
 SoftContacts::~SoftContacts() = default;
 
-void SoftContacts::SetCollisionWorld(const btCollisionWorld* world) { world_ = world; }
+void SoftContacts::SetCollisionWorld(btCollisionWorld* world) {
+  if (world_) throw std::logic_error("SoftContacts::SetCollisionWorld: already in a world");
+  world_ = world;
+  if (chain_) chain_->AddToWorld(world, kGroupStatic | kGroupArm);
+}
 
-void SoftContacts::EnableSelfContacts(std::vector<SelfContactBody> bodies, std::vector<int> shape_of_body) {
-  if (bodies.size() != shape_of_body.size())
-    throw std::invalid_argument("SoftContacts: one shape per self-contact body expected");
-  for (int s : shape_of_body)
-    if (s < 0 || s >= static_cast<int>(shapes_.size())) throw std::invalid_argument("SoftContacts: no such shape");
-  self_ = std::make_unique<SelfContacts>(std::move(bodies));
-  shape_of_body_ = std::move(shape_of_body);
+void SoftContacts::SetChainBodies(std::vector<ChainBody> bodies, bool self_contacts) {
+  if (bodies.size() != shapes_.size()) throw std::invalid_argument("SoftContacts: one chain body per shape expected");
+  for (std::size_t i = 0; i < bodies.size(); ++i)
+    if (bodies[i].link != shapes_[i].link) throw std::invalid_argument("SoftContacts: chain body " + std::to_string(i) + " is not its shape's link");
+  chain_ = std::make_unique<ChainColliders>(std::move(bodies), self_contacts);
+  if (world_) chain_->AddToWorld(world_, kGroupStatic | kGroupArm);
 }
 
 int SoftContacts::Key(int shape_index, int candidate, int obstacle, int rank) const {
@@ -227,24 +231,15 @@ int SoftContacts::Key(int shape_index, int candidate, int obstacle, int rank) co
   return key_offset_[shape_index] + (candidate * nb + obstacle) * kPointsPerPair + rank;
 }
 
-void SoftContacts::NearObstacles(const Eigen::Vector3d& centre_W, double radius, std::vector<int>* out) const {
+void SoftContacts::NearObstacles(int si, const Eigen::Vector3d& centre_W, double radius, std::vector<int>* out) const {
   out->clear();
   const Eigen::AlignedBox3d query(centre_W.array() - radius, centre_W.array() + radius);
-  if (world_) {
-    // Bullet's broadphase: every proxy whose bounds meet the query box; those of our obstacles
-    struct Collect : btBroadphaseAabbCallback {
-      const std::unordered_map<const btCollisionObject*, int>* index;
-      std::vector<int>* out;
-      bool process(const btBroadphaseProxy* proxy) override {
-        const auto it = index->find(static_cast<const btCollisionObject*>(proxy->m_clientObject));
-        if (it != index->end()) out->push_back(it->second);
-        return true;
-      }
-    } collect;
-    collect.index = &obstacle_index_;
-    collect.out = out;
-    const_cast<btCollisionWorld*>(world_)->getBroadphase()->aabbTest(ToBullet(Eigen::Vector3d(query.min())),
-                                                                    ToBullet(Eigen::Vector3d(query.max())), collect);
+  if (chain_ && chain_->in_world()) {
+    // Bullet's broadphase: the static bodies it paired with this shape's body; those of our obstacles
+    for (const btCollisionObject* o : chain_->near_statics(si)) {
+      const auto it = obstacle_index_.find(o);
+      if (it != obstacle_index_.end()) out->push_back(it->second);
+    }
     std::sort(out->begin(), out->end());
     // obstacles not in that world (none, when the world built them): by their bounds
     for (std::size_t b = 0; b < obstacles_.size(); ++b) {
@@ -369,6 +364,24 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
   active_.clear();
   BodyVelocities(body, &velocities_);  // also for the whole step's solve (body_velocities)
   const int nb = static_cast<int>(obstacles_.size());
+  // no point of a shape approaches anything faster than its travel within the step: h times its
+  // speed at the end of the unconstrained step (the speeds that find speculative contacts)
+  travel_.resize(shapes_.size());
+  double max_travel = 0;
+  for (size_t si = 0; si < shapes_.size(); ++si) {
+    const int link = shapes_[si].link;
+    Eigen::Vector3d w_free = velocities_[link + 1].head<3>(), v_free = velocities_[link + 1].tail<3>();
+    if (free_acceleration) {
+      w_free += h * (*free_acceleration)[link + 1].head<3>();
+      v_free += h * (*free_acceleration)[link + 1].tail<3>();
+    }
+    travel_[si] = h * (v_free.norm() + w_free.norm() * shape_reach_[si]);
+    max_travel = std::max(max_travel, travel_[si]);
+  }
+  // a pair closes at most both bodies' travel within the step; each body's bounds grow by its
+  // share of that, and 0.1 mm (the static bodies' are Bullet's, grown by its 2 cm)
+  const double max_gap = 1e-9 + 2 * (1 + 1e-9) * max_travel;
+  if (chain_ && chain_->in_world()) chain_->Update(body, 0.5 * max_gap + 1e-4, max_gap);
   for (size_t si = 0; si < shapes_.size(); ++si) {
     const ContactShape& shape = shapes_[si];
     const int link = shape.link;
@@ -388,15 +401,12 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
     // spheres fixed in the body are the same for every box; rim points depend on the box
     const bool per_box = shape.kind == ContactShape::Kind::kRoundedCylinder;
     if (!per_box) Candidates(shape, X_WB, 0, &centres_);
-    // no point of the shape approaches anything faster than this within the step
-    const double travel = h * (v_free.norm() + w_free.norm() * shape_reach_[si]);
+    const double travel = travel_[si];
     const double reach = shape_reach_[si] + travel;
     // a point farther from an obstacle than it can travel is not a contact (with a margin over
     // round-off: the exact test below decides every pair it keeps)
     const double skip_beyond = 1e-9 + (1 + 1e-9) * travel;
-    travel_.resize(shapes_.size());
-    travel_[si] = travel;
-    NearObstacles(X_WB.translation(), reach * (1 + 1e-9) + 1e-9, &near_);
+    NearObstacles(static_cast<int>(si), X_WB.translation(), reach * (1 + 1e-9) + 1e-9, &near_);
     auto forget = [&](int b) {  // no contact of this shape with obstacle b in this step
       for (int j = 0; j < count; ++j)
         for (int r = 0; r < kPointsPerPair; ++r) bristles_[Key(static_cast<int>(si), j, b, r)].touching = false;
@@ -477,7 +487,7 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
       }
     }
   }
-  if (self_) AddSelfContacts(body, h, free_acceleration);
+  if (self_contacts()) AddSelfContacts(body, h, free_acceleration);
 }
 
 void SoftContacts::Activate(Active* contact, Bristle* bristle, const Eigen::Vector3d& v_p_free) {
@@ -506,13 +516,9 @@ void SoftContacts::Activate(Active* contact, Bristle* bristle, const Eigen::Vect
 
 void SoftContacts::AddSelfContacts(const btMultiBody& body, double h,
                                    const std::vector<Eigen::Matrix<double, 6, 1>>* free_acceleration) {
-  // a pair closes at most both bodies' travel within the step
-  double gap = 0;
-  for (double t : travel_) gap = std::max(gap, t);
-  self_->Find(body, 1e-9 + 2 * (1 + 1e-9) * gap, &self_points_);
   std::vector<int> touching;
-  for (const SelfContactPoint& p : self_points_) {
-    const int sa = shape_of_body_[p.a], sb = shape_of_body_[p.b];
+  for (const SelfContactPoint& p : chain_->self_contacts()) {
+    const int sa = p.a, sb = p.b;  // body i is shape i
     const ContactShape& A = shapes_[sa];
     const ContactShape& B = shapes_[sb];
     auto pose = [&](int link) -> btTransform {

@@ -89,7 +89,7 @@ class btCollisionObject;
 class btCollisionWorld;
 
 #include "tether/articulated_solve.h"
-#include "tether/self_contacts.h"
+#include "tether/chain_colliders.h"
 
 namespace capsim::tether {
 
@@ -180,18 +180,21 @@ class SoftContacts {
   // std::invalid_argument.
   SoftContacts(std::vector<ContactShape> shapes, std::vector<ContactObstacle> obstacles, int passes = 1);
   ~SoftContacts();
-  // Obstacles in this collision world are found by its broadphase; without one (or for an
-  // obstacle not in it), by their bounds, one by one. The world must outlive this.
-  void SetCollisionWorld(const btCollisionWorld* world);
-  // Contacts of the bodies with each other (the tether with itself and the capsule): body i of
-  // `bodies` (in chain order) is shape shape_of_body[i]. A pair's contact acts, implicitly, on the
-  // body earlier in the chain (a tether link: the lighter), with the other seen as an obstacle
+  // Obstacles in this collision world are found by its broadphase, through the chain's bodies
+  // (SetChainBodies); without one, without the chain's bodies, or for an obstacle not in it, by
+  // their bounds, one by one. Once; the world must outlive this.
+  void SetCollisionWorld(btCollisionWorld* world);
+  // The shapes as bodies of the collision world (tether/chain_colliders.h): body i is shape i, in
+  // chain order. They join the world given to SetCollisionWorld, pairing with its static bodies
+  // (the obstacles each shape may touch in a step) and its arm; with self_contacts, with each
+  // other too: the tether touches itself and the capsule. A pair's contact acts, implicitly, on
+  // the body earlier in the chain (a tether link: the lighter), with the other seen as an obstacle
   // moving at its free velocity; its reaction acts on the other body in the next step (a lag of
   // one step, as friction's: momentum is exchanged in full, one step late). Friction as against
   // obstacles, mu the smaller of the two bodies'.
-  void EnableSelfContacts(std::vector<SelfContactBody> bodies, std::vector<int> shape_of_body);
-  bool self_contacts() const { return self_ != nullptr; }
-  SelfContacts* self_contact_world() { return self_.get(); }  // null unless enabled
+  void SetChainBodies(std::vector<ChainBody> bodies, bool self_contacts);
+  bool self_contacts() const { return chain_ && chain_->self_pairs(); }
+  const ChainColliders* chain() const { return chain_.get(); }  // null unless set
 
   // Start of a step h (positions cached by forwardKinematics; velocities v_free after Bullet's
   // pass, or the start-of-step v for the whole step, where the solve adds the rest): finds the
@@ -270,14 +273,15 @@ class SoftContacts {
   // Starts a contact in the mode its bristle ended the last step in (a new one: in the mode its
   // stick force at the free velocity asks for) and adds it to the step's contacts.
   void Activate(Active* contact, Bristle* bristle, const Eigen::Vector3d& v_p_free);
-  // The pair contacts of the self-contact bodies (EnableSelfContacts), after the obstacles'.
+  // The pair contacts of the chain's bodies (SetChainBodies), after the obstacles'.
   void AddSelfContacts(const btMultiBody& body, double h,
                        const std::vector<Eigen::Matrix<double, 6, 1>>* free_acceleration);
   // The closed form of box obstacle b (cylinders take the generic path, QueryObstacle).
   SphereBoxDistance BoxDistance(int b, const Eigen::Vector3d& centre_W, double radius,
                                        double skip_beyond = std::numeric_limits<double>::infinity()) const;
-  // Obstacles whose bounds meet the sphere (centre, radius), ascending: the broadphase's answer.
-  void NearObstacles(const Eigen::Vector3d& centre_W, double radius, std::vector<int>* out) const;
+  // Obstacles near shape si, ascending: those the broadphase paired with its body in the chain's
+  // last Update, and those not in the world whose bounds meet the sphere (centre, radius).
+  void NearObstacles(int si, const Eigen::Vector3d& centre_W, double radius, std::vector<int>* out) const;
   int CandidateCount(int shape_index) const;
   Eigen::Matrix3d Impedance(const Active& a) const;  // D of the current mode
   // The mode and slide damper a contact's end-of-step force and velocity (force, v_end) ask for,
@@ -304,15 +308,13 @@ class SoftContacts {
   std::vector<Eigen::Isometry3d> box_inverse_;   // per obstacle, X_BW (world -> obstacle)
   std::vector<Eigen::AlignedBox3d> bounds_W_;    // per obstacle, its bounds (infinite: a plane)
   std::unordered_map<const btCollisionObject*, int> obstacle_index_;
-  const btCollisionWorld* world_ = nullptr;
+  btCollisionWorld* world_ = nullptr;
   struct Narrowphase;                            // the dispatcher of the queries
   std::unique_ptr<Narrowphase> narrowphase_;     // null: every obstacle is a box
   std::vector<int> near_;                        // scratch
   std::vector<Candidate> candidates_;            // scratch
-  // self contacts
-  std::unique_ptr<SelfContacts> self_;
-  std::vector<int> shape_of_body_;
-  std::vector<SelfContactPoint> self_points_;    // scratch
+  // the chain's bodies in the world (their pairs), and the self contacts
+  std::unique_ptr<ChainColliders> chain_;
   std::unordered_map<std::uint64_t, int> pair_bristle_;  // (body a, body b) -> index into bristles_
   std::vector<int> pair_keys_touching_;          // bristles of pairs touching at the last Begin
   struct Reaction {

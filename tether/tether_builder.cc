@@ -281,40 +281,35 @@ std::unique_ptr<TetherBody> BuildTether(const TetherParams& params, const Capsul
       t->capsule_contact_shape_ = static_cast<int>(shapes.size());
       shapes.push_back(shell);
     }
-    const int shape_count = static_cast<int>(shapes.size());
     t->soft_contacts_ = std::make_unique<SoftContacts>(std::move(shapes), options.soft_contact_obstacles,
                                                        options.friction_passes);
-    if (options.self_contacts && options.tether_collides) {
-      // the tether's links as tubes along their axes, then the shell, in chain order
-      std::vector<SelfContactBody> bodies;
-      std::vector<int> shape_of_body;
-      for (int k = 0; k < N; ++k) {
-        SelfContactBody b;
-        b.link = t->TetherLinkIndex(k);
-        b.axis_B = Eigen::Vector3d::UnitX();
-        b.half_length = 0.5 * l;
-        b.radius = d.radius;
-        bodies.push_back(b);
-        shape_of_body.push_back(k);
-      }
-      if (capsule) {
-        SelfContactBody b;
-        b.link = t->capsule_link_;
-        b.axis_B = Eigen::Vector3d::UnitZ();
-        if (capsule->end_radius >= capsule->radius) {
-          b.half_length = 0.5 * capsule->length - capsule->radius;
-          b.radius = capsule->radius;
-        } else {
-          b.kind = SelfContactBody::Kind::kRoundedCylinder;
-          b.half_length = 0.5 * capsule->length;
-          b.radius = capsule->radius;
-          b.rounding = capsule->end_radius;
-        }
-        bodies.push_back(b);
-        shape_of_body.push_back(shape_count - 1);
-      }
-      t->soft_contacts_->EnableSelfContacts(std::move(bodies), std::move(shape_of_body));
+    // the shapes as the world's bodies: the tether's links as tubes along their axes, then the
+    // shell, in chain order (and in the shapes' order)
+    std::vector<ChainBody> bodies;
+    for (int k = 0; k < static_cast<int>(links.size()); ++k) {
+      ChainBody b;
+      b.link = links[static_cast<std::size_t>(k)];
+      b.axis_B = Eigen::Vector3d::UnitX();
+      b.half_length = 0.5 * l;
+      b.radius = d.radius;
+      bodies.push_back(b);
     }
+    if (capsule) {
+      ChainBody b;
+      b.link = t->capsule_link_;
+      b.axis_B = Eigen::Vector3d::UnitZ();
+      if (capsule->end_radius >= capsule->radius) {
+        b.half_length = 0.5 * capsule->length - capsule->radius;
+        b.radius = capsule->radius;
+      } else {
+        b.kind = ChainBody::Kind::kRoundedCylinder;
+        b.half_length = 0.5 * capsule->length;
+        b.radius = capsule->radius;
+        b.rounding = capsule->end_radius;
+      }
+      bodies.push_back(b);
+    }
+    t->soft_contacts_->SetChainBodies(std::move(bodies), options.self_contacts && options.tether_collides);
     t->springs_->SetSoftContacts(t->soft_contacts_.get());
   }
 

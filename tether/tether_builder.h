@@ -27,6 +27,7 @@
 #include <bullet/BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
 #include "tether/joint_springs.h"
+#include "tether/collision_groups.h"
 #include "tether/soft_contacts.h"
 #include "tether/tether_params.h"
 #include "tether/tether_world.h"
@@ -34,11 +35,6 @@
 namespace capsim::tether {
 
 class TetherDynamicsWorld;
-
-// Collision filter groups shared by the world (Bullet groups are bit masks).
-constexpr int kGroupStatic = 1 << 6;
-constexpr int kGroupTether = 1 << 7;
-constexpr int kGroupCapsule = 1 << 8;
 
 struct CapsuleBody {
   double radius = 0.010;   // shell radius, m
@@ -74,7 +70,7 @@ struct TetherBuildOptions {
   std::vector<ContactObstacle> soft_contact_obstacles;  // static; found by the world's broadphase
   int friction_passes = 1;                 // soft contacts' solves per step (SoftContacts)
   // soft contacts: the tether touches itself (links that are not neighbours) and the capsule
-  // (SoftContacts::EnableSelfContacts)
+  // (SoftContacts::SetChainBodies)
   bool self_contacts = true;
   double tether_contact_stiffness = 1e5;   // N/m per metre of tether
   double tether_contact_damping = 100;     // N s/m per metre of tether

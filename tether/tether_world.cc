@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "tether/collision_groups.h"
 #include "tether/joint_springs.h"
 
 namespace capsim::tether {
@@ -91,6 +92,14 @@ void TetherDynamicsWorld::ExcludeWholeStepBodies() {
 }
 
 void TetherDynamicsWorld::RestoreBodies() { m_multiBodies = all_bodies_; }
+
+void TetherDynamicsWorld::updateAabbs() {
+  for (int i = 0; i < m_collisionObjects.size(); ++i) {
+    btCollisionObject* o = m_collisionObjects[i];
+    if (o->getBroadphaseHandle()->m_collisionFilterGroup & kGroupChain) continue;
+    if (m_forceUpdateAllAabbs || o->isActive()) updateSingleAabb(o);
+  }
+}
 
 void TetherDynamicsWorld::predictUnconstraintMotion(btScalar timeStep) {
   FindWholeStepBodies();

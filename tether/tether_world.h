@@ -44,6 +44,10 @@ class TetherDynamicsWorld : public btMultiBodyDynamicsWorld {
 
   void solveExternalForces(btContactSolverInfo& info) override;
   void predictUnconstraintMotion(btScalar timeStep) override;
+  // Bullet's, but for the chain's bodies (kGroupChain): ChainColliders::Update poses them and sets
+  // their bounds, tighter than Bullet's (grown by its 2 cm breaking threshold), which would pair
+  // every link with the three next on either side.
+  void updateAabbs() override;
 
  private:
   // the registered springs whose bodies take the whole step, into whole_

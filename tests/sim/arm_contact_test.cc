@@ -103,8 +103,8 @@ TEST(ArmContact, TheEpmLoweredOntoAMeshPlateStopsTheRunAtTheStepOfContact) {
   std::filesystem::remove_all(dir);
 }
 
-// With the soft contacts the tether and the capsule have no colliders in the main world; the arm's
-// colliders are guests of their own collision world (tether/self_contacts.h). The EPM lowered onto
+// With the soft contacts the tether's and the capsule's bodies are objects of the world too,
+// paired with the arm's colliders (tether/chain_colliders.h). The EPM lowered onto
 // the tether lying on the floor (the plate removed, the capsule's magnet made negligible so that
 // nothing is pulled up) 20 cm behind the capsule stops the run at the step it reaches the tether's
 // top.

@@ -1,7 +1,7 @@
-// The tether touches itself and the capsule (SoftContacts::EnableSelfContacts, Bullet's own
-// collision world of the chain in tether/self_contacts.h): a soft tether dropped as a leaning
-// column piles up without two links passing through each other, and a tether fallen across the
-// capsule rests on its shell. Each check also runs with the self contacts off, where it must
+// The tether touches itself and the capsule (SoftContacts::SetChainBodies: the chain's bodies
+// in the Bullet world, tether/chain_colliders.h; here a world with a dbvt broadphase, the scenes'
+// // sweep and prune in tests/sim): a soft tether dropped as a leaning column piles up without two
+// links passing through each other, and a tether fallen across the capsule rests on its shell. Each check also runs with the self contacts off, where it must
 // fail: the drop and the drape do make the bodies meet.
 #include <cmath>
 #include <memory>

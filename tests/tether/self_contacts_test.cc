@@ -1,8 +1,9 @@
 // The tether touches itself and the capsule (SoftContacts::SetChainBodies: the chain's bodies
 // in the Bullet world, tether/chain_colliders.h; here a world with a dbvt broadphase, the scenes'
-// // sweep and prune in tests/sim): a soft tether dropped as a leaning column piles up without two
-// links passing through each other, and a tether fallen across the capsule rests on its shell. Each check also runs with the self contacts off, where it must
-// fail: the drop and the drape do make the bodies meet.
+// sweep and prune in tests/sim): a soft tether dropped as a leaning column piles up without two
+// links passing through each other, and a tether fallen across the capsule rests on its shell.
+// Each check also runs with the self contacts off, where it must fail: the drop and the drape do
+// make the bodies meet.
 #include <cmath>
 #include <memory>
 #include <string>

@@ -118,156 +118,183 @@ std::vector<std::string> CheckExpect(const Scene& scene, const nlohmann::json& s
   return failed;
 }
 
+struct ClosedLoopController::State {
+  const Scene& scene;
+  std::unique_ptr<controller::Trajectory> trajectory;  // the simulator's own copy of the path
+  std::unique_ptr<InProcessEndpoint> in_process;
+  ControllerEndpoint* endpoint = nullptr;
+  GaussianNoise noise;
+  double sigma = 0;
+  bool sensors_mode = false;
+  std::unique_ptr<CapsuleSensors> sensors;
+  double t_metric0 = 0, t_metric1 = 0;
+  Eigen::Vector3d path_end;
+  explicit State(const Scene& s) : scene(s), noise(s.run.seed) {}
+};
+
+ClosedLoopController::ClosedLoopController(const Scene& scene, const ArmModel& arm, ControllerEndpoint* endpoint)
+    : state_(std::make_unique<State>(scene)) {
+  State& st = *state_;
+  std::string why;
+  st.trajectory = MakeSceneTrajectory(scene.trajectory, &why);
+  if (!st.trajectory) throw SceneError(scene.file + ": " + why);
+  st.endpoint = endpoint;
+  if (!st.endpoint) {
+    st.in_process = std::make_unique<InProcessEndpoint>(MakeSceneControlNode(scene, arm.chain));
+    st.endpoint = st.in_process.get();
+  }
+  st.sigma = scene.localization.noise;
+  st.sensors_mode = scene.localization.mode == "sensors";
+  if (st.sensors_mode) st.sensors = std::make_unique<CapsuleSensors>(scene, scene.run.seed);
+  st.t_metric0 = scene.trajectory.start_time + scene.trajectory.transient;
+  st.t_metric1 = st.trajectory->end_time();
+  st.path_end = st.trajectory->Sample(st.trajectory->end_time()).p_des;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  last_.p_true = last_.h_true = last_.p_meas = last_.h_meas = Eigen::Vector3d::Constant(nan);
+  last_.est_p_error = last_.est_h_error = last_.lateral = last_.heading = nan;
+}
+
+ClosedLoopController::~ClosedLoopController() = default;
+
+double ClosedLoopController::control_period() const { return 1.0 / state_->scene.control.params.rate; }
+const CapsuleSensors* ClosedLoopController::sensors() const { return state_->sensors.get(); }
+
+Eigen::VectorXd ClosedLoopController::Tick(const World& world) {
+  State& st = *state_;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double t = world.time();
+  TickState& k = last_;
+  k.p_true = world.p_WCm();
+  k.h_true = world.X_WC().linear().col(2);
+  k.desired = st.trajectory->Sample(t);
+  controller::CapsuleMessage m;
+  const Eigen::VectorXd q = world.q();
+  bool has_estimate = true;
+  if (st.sensors_mode) {
+    st.sensors->Update(world);
+    m.kind = controller::CapsuleMessage::Kind::kSensors;
+    m.sensors = st.sensors->Frame(t);
+    k.out = &st.endpoint->Tick(m, q);
+    const controller::CapsuleEstimate* e = st.endpoint->estimate();
+    has_estimate = e && e->status == controller::EstimatorStatus::kOk;
+    k.est_status = e ? static_cast<double>(static_cast<int>(e->status)) : nan;
+    k.p_meas = has_estimate ? e->pose.p_c : Eigen::Vector3d::Constant(nan);
+    k.h_meas = has_estimate ? e->pose.h_c : Eigen::Vector3d::Constant(nan);
+  } else {
+    for (int i = 0; i < 3; ++i) k.p_meas[i] = k.p_true[i] + st.sigma * st.noise.Next();
+    k.h_meas = k.h_true;
+    m.kind = controller::CapsuleMessage::Kind::kPose;
+    m.pose.time = t;
+    m.pose.p_c = k.p_meas;
+    m.pose.h_c = k.h_true;
+    k.out = &st.endpoint->Tick(m, q);
+  }
+  k.est_p_error = has_estimate ? (k.p_meas - k.p_true).norm() : nan;
+  k.est_h_error = has_estimate ? std::atan2(k.h_meas.cross(k.h_true).norm(), k.h_meas.dot(k.h_true)) : nan;
+  // the paper's metrics: true pose against the path, heading in the barrier plane
+  k.lateral = st.trajectory->LateralDeviation(k.p_true);
+  const Eigen::Vector3d h_plane(k.h_true.x(), k.h_true.y(), 0);
+  k.heading = h_plane.norm() > 0 ? st.trajectory->HeadingError(k.p_true, h_plane) : M_PI / 2;
+  if (t >= st.t_metric0 && t <= st.t_metric1) {
+    samples_.lateral_m.push_back(std::abs(k.lateral));
+    samples_.heading_rad.push_back(k.heading);
+    if (has_estimate) {
+      samples_.estimate_position_m.push_back(k.est_p_error);
+      samples_.estimate_heading_rad.push_back(k.est_h_error);
+    } else {
+      ++samples_.estimate_rejected_ticks;
+    }
+  }
+  if (IsFailing(k.out->status)) {
+    if (failing_since_ < 0) failing_since_ = t;
+    if (t - failing_since_ >= st.scene.control.failure_time && stop_.empty()) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, " for %.3g s from t = %.3f s: ", t - failing_since_, failing_since_);
+      stop_ = std::string("control: ") + controller::ControlStatusName(k.out->status) + buf + k.out->message;
+    }
+  } else {
+    failing_since_ = -1;
+  }
+  return k.out->q_cmd.size() == q.size() ? k.out->q_cmd : q;
+}
+
+const std::string& ClosedLoopController::AfterStep(const World& world) {
+  if (state_->sensors) state_->sensors->Update(world);
+  samples_.max_magnetic_force = std::max(samples_.max_magnetic_force, world.magnetic_wrench().force.norm());
+  samples_.max_barrier_force = std::max(samples_.max_barrier_force, world.BarrierContactForce().norm());
+  samples_.arm_contact_steps = world.arm_contacts().steps;
+  samples_.arm_contact_max_depth = world.arm_contacts().max_depth;
+  samples_.path_end_distance = (world.p_WCm() - state_->path_end).norm();
+  return stop_;
+}
+
+const std::vector<std::string>& ClosedLoopController::Columns() {
+  static const std::vector<std::string> columns = {
+      "true_x [m]", "true_y [m]", "true_z [m]", "true_hx [1]", "true_hy [1]", "true_hz [1]",
+      "est_x [m]", "est_y [m]", "est_z [m]", "filt_x [m]", "filt_y [m]", "filt_z [m]",
+      "des_x [m]", "des_y [m]", "des_z [m]", "des_hx [1]", "des_hy [1]", "des_hz [1]",
+      "lateral_deviation [m]", "heading_error [rad]", "pred_fx [N]", "pred_fy [N]", "pred_fz [N]",
+      "control_status [code]", "est_hx [1]", "est_hy [1]", "est_hz [1]", "estimator_status [code]",
+      "est_position_error [m]", "est_heading_error [rad]"};
+  return columns;
+}
+
+void ClosedLoopController::AppendRow(std::vector<double>* row) const {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const TickState& k = last_;
+  auto put3 = [row](const Eigen::Vector3d& v) { row->insert(row->end(), {v.x(), v.y(), v.z()}); };
+  const Eigen::Vector3d none = Eigen::Vector3d::Constant(nan);
+  put3(k.p_true), put3(k.h_true), put3(k.p_meas);
+  put3(k.out ? k.out->pose.p : none);
+  put3(k.out ? k.desired.p_des : none), put3(k.out ? k.desired.h_des : none);
+  row->push_back(k.lateral), row->push_back(k.heading);
+  put3(k.out ? k.out->wrench.force : none);
+  row->push_back(k.out ? StatusCode(k.out->status) : nan);
+  put3(k.h_meas);
+  row->push_back(k.est_status), row->push_back(k.est_p_error), row->push_back(k.est_h_error);
+}
+
+void ClosedLoopController::ExtendSummary(nlohmann::json* j) {
+  const Scene& scene = state_->scene;
+  samples_.simulated_time = (*j)["simulated_time_s"].get<double>();
+  samples_.wall_time = (*j)["wall_time_s"].get<double>();
+  const nlohmann::json metrics = MetricsJson(samples_);  // kept alive while iterated
+  for (auto it = metrics.begin(); it != metrics.end(); ++it) (*j)[it.key()] = it.value();
+  (*j)["seed"] = scene.run.seed;
+  (*j)["magnetics_model"] = magnetics::WrenchModelName(scene.magnetics.model);
+  (*j)["control_model"] = magnetics::WrenchModelName(scene.control.params.model);
+  (*j)["localization_mode"] = scene.localization.mode;
+  (*j)["localization_noise_m"] = state_->sigma;
+  if (state_->sensors_mode) (*j)["localization_method"] = scene.localization.sensors.method;
+  (*j)["control_rate_Hz"] = scene.control.params.rate;
+  (*j)["metric_window_s"] = {state_->t_metric0, state_->t_metric1};
+}
+
 ClosedLoopResult RunClosedLoop(const Scene& scene, const ArmModel& arm, const std::string& out_dir,
                                const std::function<void(double)>& progress,
                                const std::function<void(const World&)>& on_step,
                                ControllerEndpoint* endpoint) {
-  std::string why;
-  // the simulator's own copy of the path, for the metrics and the log
-  const std::unique_ptr<controller::Trajectory> trajectory =
-      MakeSceneTrajectory(scene.trajectory, &why);
-  if (!trajectory) throw SceneError(scene.file + ": " + why);
-  std::unique_ptr<InProcessEndpoint> in_process;
-  if (!endpoint) {
-    in_process = std::make_unique<InProcessEndpoint>(MakeSceneControlNode(scene, arm.chain));
-    endpoint = in_process.get();
-  }
-
-  GaussianNoise noise(scene.run.seed);
-  const double sigma = scene.localization.noise;
-  const bool sensors_mode = scene.localization.mode == "sensors";
-  std::unique_ptr<CapsuleSensors> sensors;
-  if (sensors_mode) sensors = std::make_unique<CapsuleSensors>(scene, scene.run.seed);
-  const double t_metric0 = scene.trajectory.start_time + scene.trajectory.transient;
-  const double t_metric1 = trajectory->end_time();
-  const double failure_time = scene.control.failure_time;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-
-  // state shared by the hook, the step observer and the log writer (all on this thread)
-  ClosedLoopResult result;
-  const controller::ControlOutput* out = nullptr;
-  Eigen::Vector3d p_true = Eigen::Vector3d::Constant(nan), h_true = p_true, p_meas = p_true;
-  Eigen::Vector3d h_meas = p_true;
-  double est_status = -1, est_p_error = nan, est_h_error = nan;
-  controller::TrajectorySample desired;
-  double lateral = nan, heading = nan, failing_since = -1;
-  std::string stop;
-
+  ClosedLoopController loop(scene, arm, endpoint);
   RunOptions options;
-  options.control_period = 1.0 / scene.control.params.rate;
+  options.control_period = loop.control_period();
   options.out_dir = out_dir;
-  options.hook = [&](const World& world) -> Eigen::VectorXd {
-    const double t = world.time();
-    p_true = world.p_WCm();
-    h_true = world.X_WC().linear().col(2);
-    desired = trajectory->Sample(t);
-    controller::CapsuleMessage m;
-    const Eigen::VectorXd q = world.q();
-    bool has_estimate = true;
-    if (sensors_mode) {
-      sensors->Update(world);
-      m.kind = controller::CapsuleMessage::Kind::kSensors;
-      m.sensors = sensors->Frame(t);
-      out = &endpoint->Tick(m, q);
-      const controller::CapsuleEstimate* e = endpoint->estimate();
-      has_estimate = e && e->status == controller::EstimatorStatus::kOk;
-      est_status = e ? static_cast<double>(static_cast<int>(e->status)) : nan;
-      p_meas = has_estimate ? e->pose.p_c : Eigen::Vector3d::Constant(nan);
-      h_meas = has_estimate ? e->pose.h_c : Eigen::Vector3d::Constant(nan);
-    } else {
-      for (int i = 0; i < 3; ++i) p_meas[i] = p_true[i] + sigma * noise.Next();
-      h_meas = h_true;
-      m.kind = controller::CapsuleMessage::Kind::kPose;
-      m.pose.time = t;
-      m.pose.p_c = p_meas;
-      m.pose.h_c = h_true;
-      out = &endpoint->Tick(m, q);
-    }
-    est_p_error = has_estimate ? (p_meas - p_true).norm() : nan;
-    est_h_error = has_estimate ? std::atan2(h_meas.cross(h_true).norm(), h_meas.dot(h_true)) : nan;
-    // the paper's metrics: true pose against the path, heading in the barrier plane
-    lateral = trajectory->LateralDeviation(p_true);
-    const Eigen::Vector3d h_plane(h_true.x(), h_true.y(), 0);
-    heading = h_plane.norm() > 0 ? trajectory->HeadingError(p_true, h_plane) : M_PI / 2;
-    if (t >= t_metric0 && t <= t_metric1) {
-      result.samples.lateral_m.push_back(std::abs(lateral));
-      result.samples.heading_rad.push_back(heading);
-      if (has_estimate) {
-        result.samples.estimate_position_m.push_back(est_p_error);
-        result.samples.estimate_heading_rad.push_back(est_h_error);
-      } else {
-        ++result.samples.estimate_rejected_ticks;
-      }
-    }
-    if (IsFailing(out->status)) {
-      if (failing_since < 0) failing_since = t;
-      if (t - failing_since >= failure_time && stop.empty()) {
-        char buf[64];
-        std::snprintf(buf, sizeof buf, " for %.3g s from t = %.3f s: ", t - failing_since,
-                      failing_since);
-        stop = std::string("control: ") + controller::ControlStatusName(out->status) + buf +
-               out->message;
-      }
-    } else {
-      failing_since = -1;
-    }
-    return out->q_cmd.size() == q.size() ? out->q_cmd : q;
-  };
-  const Eigen::Vector3d path_end = trajectory->Sample(trajectory->end_time()).p_des;
+  options.hook = [&](const World& world) { return loop.Tick(world); };
   const std::int64_t total_steps = std::llround(scene.run.duration / scene.physics.dt);
   const std::int64_t progress_every = std::max<std::int64_t>(1, total_steps / 100);
   options.after_step = [&](const World& world) -> std::string {
-    if (sensors) sensors->Update(world);
-    result.samples.max_magnetic_force =
-        std::max(result.samples.max_magnetic_force, world.magnetic_wrench().force.norm());
-    result.samples.max_barrier_force =
-        std::max(result.samples.max_barrier_force, world.BarrierContactForce().norm());
-    result.samples.arm_contact_steps = world.arm_contacts().steps;
-    result.samples.arm_contact_max_depth = world.arm_contacts().max_depth;
-    result.samples.path_end_distance = (world.p_WCm() - path_end).norm();
+    const std::string& stop = loop.AfterStep(world);
     if (on_step) on_step(world);
     if (progress && world.steps() % progress_every == 0) {
       progress(static_cast<double>(world.steps()) / total_steps);
     }
     return stop;
   };
-  for (const char* c : {"true_x [m]", "true_y [m]", "true_z [m]", "true_hx [1]", "true_hy [1]",
-                        "true_hz [1]", "est_x [m]", "est_y [m]", "est_z [m]", "filt_x [m]",
-                        "filt_y [m]", "filt_z [m]", "des_x [m]", "des_y [m]", "des_z [m]",
-                        "des_hx [1]", "des_hy [1]", "des_hz [1]", "lateral_deviation [m]",
-                        "heading_error [rad]", "pred_fx [N]", "pred_fy [N]", "pred_fz [N]",
-                        "control_status [code]", "est_hx [1]", "est_hy [1]", "est_hz [1]",
-                        "estimator_status [code]", "est_position_error [m]",
-                        "est_heading_error [rad]"}) {
-    options.extra_columns.push_back(c);
-  }
-  options.extra_row = [&](std::vector<double>* row) {
-    auto put3 = [row](const Eigen::Vector3d& v) { row->insert(row->end(), {v.x(), v.y(), v.z()}); };
-    const Eigen::Vector3d none = Eigen::Vector3d::Constant(nan);
-    put3(p_true), put3(h_true), put3(p_meas);
-    put3(out ? out->pose.p : none);
-    put3(out ? desired.p_des : none), put3(out ? desired.h_des : none);
-    row->push_back(lateral), row->push_back(heading);
-    put3(out ? out->wrench.force : none);
-    row->push_back(out ? StatusCode(out->status) : nan);
-    put3(h_meas);
-    row->push_back(est_status), row->push_back(est_p_error), row->push_back(est_h_error);
-  };
-  options.extend_summary = [&](nlohmann::json* j) {
-    result.samples.simulated_time = (*j)["simulated_time_s"].get<double>();
-    result.samples.wall_time = (*j)["wall_time_s"].get<double>();
-    const nlohmann::json metrics = MetricsJson(result.samples);  // kept alive while iterated
-    for (auto it = metrics.begin(); it != metrics.end(); ++it) (*j)[it.key()] = it.value();
-    (*j)["seed"] = scene.run.seed;
-    (*j)["magnetics_model"] = magnetics::WrenchModelName(scene.magnetics.model);
-    (*j)["control_model"] = magnetics::WrenchModelName(scene.control.params.model);
-    (*j)["localization_mode"] = scene.localization.mode;
-    (*j)["localization_noise_m"] = sigma;
-    if (sensors_mode) (*j)["localization_method"] = scene.localization.sensors.method;
-    (*j)["control_rate_Hz"] = scene.control.params.rate;
-    (*j)["metric_window_s"] = {t_metric0, t_metric1};
-  };
+  for (const std::string& c : ClosedLoopController::Columns()) options.extra_columns.push_back(c);
+  options.extra_row = [&](std::vector<double>* row) { loop.AppendRow(row); };
+  options.extend_summary = [&](nlohmann::json* j) { loop.ExtendSummary(j); };
+  ClosedLoopResult result;
   result.run = RunScene(scene, &arm, options);
+  result.samples = loop.samples();
   result.samples.simulated_time = result.run.simulated_time;
   result.samples.wall_time = result.run.wall_time;
   return result;

@@ -43,6 +43,7 @@
 //   est_position_error [m], est_heading_error [rad]   estimate against the truth
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -56,6 +57,8 @@
 #include "sim/world.h"
 
 namespace capsim::sim {
+
+class CapsuleSensors;
 
 // The summary keys a scene's `expect:` may bound (also written to summary.json).
 const std::vector<const char*>& SummaryKeys();
@@ -100,6 +103,54 @@ class ControllerEndpoint {
   // The estimator's output of the last sensors-mode tick, when the endpoint can see it (in
   // process); nullptr otherwise.
   virtual const controller::CapsuleEstimate* estimate() const { return nullptr; }
+};
+
+// The loop's controller side in the simulator, for one trial (seeded by scene.run.seed): the
+// noisy truth or the simulated sensors, the controller, the metrics' samples and the log's
+// columns. RunClosedLoop drives it through RunScene; anything stepping a World itself (the Python
+// module) calls Tick every control period (at steps 0, n, 2n, ... with n = control_period / dt,
+// before the step, its targets set on the world) and AfterStep after every step.
+class ClosedLoopController {
+ public:
+  // Throws SceneError on a scene without a trajectory or one the controller rejects. endpoint: the
+  // controller side (nullptr: in process, scene/scene_control_node.h); it must outlive this.
+  ClosedLoopController(const Scene& scene, const ArmModel& arm, ControllerEndpoint* endpoint = nullptr);
+  ~ClosedLoopController();
+  ClosedLoopController(const ClosedLoopController&) = delete;
+  ClosedLoopController& operator=(const ClosedLoopController&) = delete;
+
+  double control_period() const;  // s
+  // The control tick: the capsule side's message from the world, the controller's joint targets.
+  Eigen::VectorXd Tick(const World& world);
+  // After every physics step: samples the sensors, updates the maxima; non-empty: why the loop
+  // stops (a failing controller status that lasted control.failure_time).
+  const std::string& AfterStep(const World& world);
+  // The log's extra columns ("name [unit]", closed_loop.h's list) and their values at the last tick.
+  static const std::vector<std::string>& Columns();
+  void AppendRow(std::vector<double>* row) const;
+  // summary.json's closed-loop keys; needs simulated_time_s and wall_time_s in *j.
+  void ExtendSummary(nlohmann::json* j);
+
+  // What the last tick saw and did (NaN before the first).
+  struct TickState {
+    const controller::ControlOutput* out = nullptr;  // null before the first tick
+    controller::TrajectorySample desired;
+    Eigen::Vector3d p_true, h_true, p_meas, h_meas;  // capsule magnet centre (m) and heading, W
+    double est_status = -1, est_p_error = 0, est_h_error = 0;  // code; m; rad
+    double lateral = 0, heading = 0;  // signed lateral deviation (m), heading error (rad)
+  };
+  const TickState& last_tick() const { return last_; }
+  const ClosedLoopSamples& samples() const { return samples_; }
+  // The simulated sensors in localization.mode sensors (null otherwise).
+  const CapsuleSensors* sensors() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+  TickState last_;
+  ClosedLoopSamples samples_;
+  double failing_since_ = -1;
+  std::string stop_;
 };
 
 struct ClosedLoopResult {

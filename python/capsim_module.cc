@@ -6,13 +6,19 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/input_error.h"
 #include "scene/scene_chain.h"
 #include "scene/scene_loader.h"
+#include "sim/capsule_sensors.h"
+#include "sim/closed_loop.h"
 #include "sim/closed_loop_trials.h"
 #include "sim/scene_validation.h"
 #include "sim/world.h"
@@ -22,40 +28,124 @@ namespace py = pybind11;
 namespace capsim::python {
 namespace {
 
-// A world of a scene with its arm, stepped from Python with joint targets (or an EPM pose when
-// the scene has no arm).
+// A world of a scene with its arm, stepped from Python: with joint targets (or an EPM pose when the
+// scene has no arm), or by the scene's own closed loop (sim::ClosedLoopController, as capsim run
+// drives it). The capsule's sensors are sampled after every step at their rates.
 class Simulator {
  public:
-  explicit Simulator(const sim::Scene& scene) : scene_(scene) { Reset(); }
+  Simulator(const sim::Scene& scene, std::optional<std::uint64_t> seed, bool controller)
+      : scene_(scene), controller_(controller) {
+    if (seed) scene_.run.seed = *seed;
+    if (controller_ && scene_.trajectory.type == sim::TrajectorySpec::Type::kNone)
+      throw InputError(scene_.file + ": trajectory: Simulator(controller=True) runs the closed loop; this scene has none");
+    if (controller_ && scene_.arm.urdf.empty())
+      throw InputError(scene_.file + ": arm.urdf: Simulator(controller=True) needs the scene's arm");
+    Reset();
+  }
   void Reset() {
+    loop_.reset();
     world_.reset();
     arm_.reset();
+    stopped_.clear();
     if (!scene_.arm.urdf.empty()) {
       arm_ = std::make_unique<sim::ArmModel>();
       arm_->chain = sim::LoadSceneChain(scene_);
     }
     world_ = std::make_unique<sim::World>(scene_, arm_.get());
+    if (controller_) {
+      loop_ = std::make_unique<sim::ClosedLoopController>(scene_, *arm_);
+      control_every_ = std::max<std::int64_t>(1, std::llround(loop_->control_period() / scene_.physics.dt));
+    }
+    sensors_ = std::make_unique<sim::CapsuleSensors>(scene_, scene_.run.seed);
+    sensors_->Update(*world_);
   }
-  // One physics step toward q_target (rad, one per joint; absent: hold the last). Returns "ok" or
-  // the failed check's message (the world must then be reset).
+  // One physics step toward q_target (rad, one per joint; absent: hold the last), or with the
+  // built-in controller its targets. Returns "ok" or why the run stopped (then reset()).
   std::string Step(const std::optional<Eigen::VectorXd>& q_target) {
+    if (!stopped_.empty()) throw InputError("Simulator.step: the run stopped (" + stopped_ + "); reset() first");
     if (q_target) {
+      if (controller_)
+        throw InputError("Simulator.step: q_target: the built-in controller sets the joint targets (Simulator(scene, controller=False) takes them from Python)");
       if (!world_->has_arm() || q_target->size() != world_->arm()->dof())
         throw InputError("Simulator.step: q_target: expected " + std::to_string(world_->has_arm() ? world_->arm()->dof() : 0) +
                          " joint angles, got " + std::to_string(q_target->size()));
       world_->SetJointTargets(*q_target);
     }
+    if (loop_ && world_->steps() % control_every_ == 0) world_->SetJointTargets(loop_->Tick(*world_));
     const sim::StepResult r = world_->Step();
-    return r.ok() ? std::string("ok") : std::string(sim::StepStatusName(r.status)) + ": " + r.message;
+    if (!r.ok()) {
+      stopped_ = std::string(sim::StepStatusName(r.status)) + ": " + r.message;
+      return stopped_;
+    }
+    if (loop_) {
+      const std::string& stop = loop_->AfterStep(*world_);
+      if (!stop.empty()) {
+        stopped_ = stop;
+        return stopped_;
+      }
+    }
+    sensors_->Update(*world_);
+    return "ok";
+  }
+  // n steps (at most; stops at the first that is not ok), with the GIL released: its status.
+  std::string Run(std::int64_t n) {
+    if (n < 0) throw InputError("Simulator.run: steps: expected >= 0, got " + std::to_string(n));
+    std::string status = "ok";
+    py::gil_scoped_release release;
+    for (std::int64_t i = 0; i < n && status == "ok"; ++i) status = Step(std::nullopt);
+    return status;
   }
   const sim::World& world() const { return *world_; }
   sim::World& world() { return *world_; }
+  const sim::ClosedLoopController* loop() const { return loop_.get(); }
+  const sim::CapsuleSensors& sensors() const { return *sensors_; }
 
  private:
   sim::Scene scene_;
+  bool controller_;
   std::unique_ptr<sim::ArmModel> arm_;
   std::unique_ptr<sim::World> world_;
+  std::unique_ptr<sim::ClosedLoopController> loop_;
+  std::unique_ptr<sim::CapsuleSensors> sensors_;
+  std::int64_t control_every_ = 1;
+  std::string stopped_;
 };
+
+py::dict SensorReadings(const Simulator& s) {
+  const controller::SensorFrame f = s.sensors().Frame(s.world().time());
+  Eigen::Matrix<double, controller::kHallTriplets, 3, Eigen::RowMajor> B;
+  py::list saturated;
+  for (int k = 0; k < controller::kHallTriplets; ++k) {
+    B.row(k) = f.B_Hk[static_cast<std::size_t>(k)].transpose();
+    saturated.append(f.hall_saturated[static_cast<std::size_t>(k)]);
+  }
+  py::dict d;
+  d["hall_B"] = B;
+  d["hall_saturated"] = saturated;
+  d["accel"] = f.accel_I;
+  d["gyro"] = f.gyro_I;
+  return d;
+}
+
+py::dict ControlReadings(const Simulator& s) {
+  if (!s.loop()) throw InputError("Simulator.control: only with the built-in controller (Simulator(scene, controller=True))");
+  const sim::ClosedLoopController::TickState& k = s.loop()->last_tick();
+  py::dict d;
+  if (!k.out) return d;
+  d["true_position"] = k.p_true;
+  d["true_heading"] = k.h_true;
+  d["estimate_position"] = k.p_meas;
+  d["estimate_heading"] = k.h_meas;
+  d["filtered_position"] = k.out->pose.p;
+  d["desired_position"] = k.desired.p_des;
+  d["desired_heading"] = k.desired.h_des;
+  d["lateral_deviation"] = k.lateral;
+  d["heading_error"] = k.heading;
+  d["predicted_force"] = k.out->wrench.force;
+  d["joint_targets"] = k.out->q_cmd;
+  d["status"] = std::string(controller::ControlStatusName(k.out->status));
+  return d;
+}
 
 Eigen::Vector4d Quaternion(const Eigen::Isometry3d& X) {  // (w, x, y, z)
   const Eigen::Quaterniond q(X.linear());
@@ -68,6 +158,7 @@ Eigen::Vector4d Quaternion(const Eigen::Isometry3d& X) {  // (w, x, y, z)
 PYBIND11_MODULE(_capsim, m) {
   using namespace capsim;
   using python::Simulator;
+  namespace controller = capsim::controller;
   m.doc() = "CapSim: the magnetically driven tethered capsule simulator (compiled part)";
   static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
   py::register_exception_translator([](std::exception_ptr p) {
@@ -95,7 +186,8 @@ PYBIND11_MODULE(_capsim, m) {
         return scene;
       }, py::arg("path"), py::arg("overrides"));
 
-  m.def("_run_trials", [](const sim::Scene& scene, const std::string& out, int trials) {
+  m.def("_run_trials", [](sim::Scene scene, const std::string& out, int trials, std::optional<std::uint64_t> seed) {
+        if (seed) scene.run.seed = *seed;
         if (scene.trajectory.type == sim::TrajectorySpec::Type::kNone)
           throw InputError(scene.file + ": trajectory: capsim.run runs the closed loop; this scene has none");
         sim::ArmModel arm;
@@ -106,13 +198,30 @@ PYBIND11_MODULE(_capsim, m) {
           r = sim::RunClosedLoopTrials(scene, arm, out, trials);
         }
         return std::make_pair(r.summary.dump(), r.stopped);
-      }, py::arg("scene"), py::arg("out"), py::arg("trials"));
+      }, py::arg("scene"), py::arg("out"), py::arg("trials"), py::arg("seed") = py::none());
 
   py::class_<Simulator>(m, "Simulator", "A scene's world, stepped from Python.")
-      .def(py::init<const sim::Scene&>(), py::arg("scene"))
+      .def(py::init<const sim::Scene&, std::optional<std::uint64_t>, bool>(), py::arg("scene"),
+           py::arg("seed") = py::none(), py::arg("controller") = false,
+           "seed: the noise's and sensors' (default the scene's run.seed); controller: the scene's "
+           "closed loop sets the joint targets, as in capsim run")
       .def("reset", &Simulator::Reset, "Rebuild the world at the scene's initial state.")
       .def("step", &Simulator::Step, py::arg("q_target") = py::none(),
-           "One physics step toward the joint targets (rad); 'ok' or why the state check failed.")
+           "One physics step toward the joint targets (rad) or the built-in controller's; 'ok' or why the run stopped.")
+      .def("run", &Simulator::Run, py::arg("steps"),
+           "Up to `steps` steps without Python in between; 'ok' or why the run stopped.")
+      .def_property_readonly("sensors", &python::SensorReadings,
+           "the capsule's sensors' latest samples: hall_B (triplets x 3, T, each triplet's axes), "
+           "hall_saturated, accel (m/s^2) and gyro (rad/s) in the IMU's axes")
+      .def_property_readonly("control", &python::ControlReadings,
+           "the built-in controller's last tick: true, estimated, filtered and desired pose (m, W), "
+           "lateral_deviation (m), heading_error (rad), predicted_force (N), joint_targets (rad), status")
+      .def("metrics", [](const Simulator& s) {
+             if (!s.loop()) throw InputError("Simulator.metrics: only with the built-in controller (Simulator(scene, controller=True))");
+             return sim::MetricsJson(s.loop()->samples()).dump();
+           }, "the closed loop's summary metrics over the steps so far (JSON, as summary.json's)")
+      .def_property_readonly("contact_points", [](const Simulator& s) { return s.world().ContactPoints(); },
+                             "contact points of the tether and capsule after the last step")
       .def("set_epm_pose", [](Simulator& s, const Eigen::Vector3d& p, const Eigen::Vector4d& q_wxyz) {
              Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
              X.linear() = Eigen::Quaterniond(q_wxyz[0], q_wxyz[1], q_wxyz[2], q_wxyz[3]).normalized().toRotationMatrix();

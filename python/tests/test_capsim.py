@@ -94,3 +94,63 @@ def test_the_stepped_world_is_deterministic_and_reports_its_state():
     assert a.time == 0.0 and a.steps == 0
     with pytest.raises(capsim.InputError, match="6 joint angles"):
         a.step(np.zeros(3))
+
+
+def test_the_built_in_controller_stepped_from_python_is_the_cli_run(tmp_path):
+    steps = 3000  # 6 s of the line at 2 ms: past its start-up transient
+    scene = capsim.load_scene(scene_path("line.yaml"))
+    sim = capsim.Simulator(scene, seed=2, controller=True)
+    for _ in range(1000):
+        assert sim.step() == "ok"
+    assert sim.run(steps - 1000) == "ok"
+    cli = tmp_path / "cli"
+    done = subprocess.run([os.path.join(BINARY, "capsim"), "run", scene_path("line.yaml"), "--set",
+                           f"run.duration={steps * scene.dt}", "--trials", "1", "--seed", "2", "--out", str(cli)],
+                          capture_output=True)
+    assert done.returncode in (0, 1), done.stderr
+    theirs = json.loads((cli / "summary.json").read_text())
+    assert sim.steps == theirs["steps"] == steps
+    assert format(sim.state_hash, "016x") == theirs["state_hash"]
+    ours = sim.metrics()
+    assert ours["metric_samples"] == theirs["metric_samples"] > 0
+    assert ours["lateral_deviation_mean_mm"] == theirs["lateral_deviation_mean_mm"]
+    c = sim.control
+    assert c["status"] == "ok" and c["desired_position"].shape == (3,) and c["joint_targets"].shape == (6,)
+    log = capsim.read_log(cli / "log.csv")
+    assert c["lateral_deviation"] == pytest.approx(log["lateral_deviation"][-1], abs=1e-9)
+    with pytest.raises(capsim.InputError, match="built-in controller"):
+        sim.step(sim.q)
+
+
+def test_the_sensors_read_the_magnets_field_and_gravity():
+    scene = capsim.load_scene(scene_path("line.yaml"))
+    sim = capsim.Simulator(scene)
+    assert sim.run(50) == "ok"
+    s = sim.sensors
+    assert s["hall_B"].shape == (2, 3) and len(s["hall_saturated"]) == 2
+    # the EPM's field at the capsule, some tens of mT, and the IMU at near rest reading about g
+    assert 1e-3 < np.linalg.norm(s["hall_B"][0]) < 1.0
+    assert np.linalg.norm(s["accel"]) == pytest.approx(9.81, rel=0.2)
+    with pytest.raises(capsim.InputError, match="built-in controller"):
+        sim.control
+
+
+def test_a_run_and_a_sweep_as_dataframes(tmp_path):
+    pandas = pytest.importorskip("pandas")
+    result = capsim.run(capsim.load_scene(scene_path("line.yaml"), {"run.duration": 2.0}), trials=2)
+    frames = result.frames()
+    assert isinstance(frames, pandas.DataFrame) and set(frames["trial"]) == {0, 1}
+    assert len(frames) == len(result.logs[0]["t"]) + len(result.logs[1]["t"])
+    assert np.array_equal(result.frame(1)["true_x"].to_numpy(), result.logs[1]["true_x"], equal_nan=True)
+    table = capsim.sweep(scene_path("line.yaml"), {"tether.bending_stiffness": [1e-5, 1e-4]}, trials=2,
+                         out=tmp_path / "sweep", jobs=2, overrides={"run.duration": 2.0})
+    assert len(table) == 4
+    assert list(table["tether.bending_stiffness"]) == [1e-5, 1e-5, 1e-4, 1e-4]
+    assert list(table["seed"]) == [1, 2, 1, 2]
+    assert table["steps"].dtype.kind in "iu" and (table["steps"] == 1000).all()
+    assert table["status"].isin(["ok", "expect-failed"]).all()
+    for k in range(4):
+        summary = json.loads((tmp_path / "sweep" / "runs" / str(k) / "summary.json").read_text())
+        assert table["state_hash"][k] == summary["state_hash"]
+    with pytest.raises(capsim.InputError, match="tether.linkz"):
+        capsim.sweep(scene_path("line.yaml"), {"tether.linkz": [1, 2]}, out=tmp_path / "bad")

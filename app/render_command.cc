@@ -1,5 +1,5 @@
 // `capsim render DIR [--out FILE.mp4 | --frames DIR] [--width W --height H --fps F --view V]` and
-// `capsim plot DIR`.
+// `capsim plot DIR [--out FIG.pdf|svg|png] [--size WxH] [--dpi N]`.
 //
 // render: a finished run's folder holds run_source.json (scene path, --set overrides and seed,
 // written by `capsim run`), summary.json and log.csv. The run is replayed, open or closed loop:
@@ -12,9 +12,9 @@
 // run's own time again (the closed loop runs at ~0.3x real time). A folder of several trials is
 // rendered one trial at a time: `capsim render DIR/trial_<k>` (each has its run_source.json).
 //
-// plot: from log.csv, with render/run_plots (the project's own rasterizer): DIR/path.png (desired
-// (open loop: the EPM centre's track) and actual capsule path in the plane, Fig. 6) and, for closed-loop logs, DIR/lateral.png and
-// DIR/heading.png (lateral deviation and heading error over time, Fig. 7).
+// plot: the run's figure through matplotlib (python/capsim/plot.py: the paths in the plane with
+// the spread over the trials, Fig. 6, and the lateral deviation and heading error, Fig. 7; an
+// open-loop run's capsule path and EPM track), into DIR/figure.png or --out.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -23,9 +23,8 @@
 #include <nlohmann/json.hpp>
 
 #include "render/render_error.h"
-#include "render/png_writer.h"
-#include "render/run_plots.h"
 #include "app/command_registry.h"
+#include "app/python_plot.h"
 #include "app/video_recorder.h"
 #include "sim/closed_loop.h"
 #include "sim/run_open_loop.h"
@@ -35,36 +34,6 @@
 
 namespace capsim::app {
 namespace fs = std::filesystem;
-
-struct LogTable {
-  sim::LogColumns columns;
-  std::vector<std::vector<double>> rows;
-  bool Has(const std::string& c) const { return columns.count(c) != 0; }
-  double At(size_t row, const std::string& c) const { return rows[row][columns.at(c)]; }
-};
-
-LogTable ReadLog(const std::string& dir) {
-  const std::string path = (fs::path(dir) / "log.csv").string();
-  std::ifstream in(path);
-  if (!in) throw UsageError(path + ": cannot read (expected a finished run's folder)");
-  LogTable log;
-  std::string line;
-  if (!std::getline(in, line)) throw UsageError(path + ": empty");
-  log.columns = sim::ParseLogHeader(line);
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream cells(line);
-    std::string cell;
-    while (std::getline(cells, cell, ',')) row.push_back(std::strtod(cell.c_str(), nullptr));
-    if (row.size() != log.columns.size()) {
-      throw UsageError(path + ": line " + std::to_string(log.rows.size() + 2) + ": expected " +
-                       std::to_string(log.columns.size()) + " values");
-    }
-    log.rows.push_back(std::move(row));
-  }
-  if (log.rows.empty()) throw UsageError(path + ": no rows");
-  return log;
-}
 
 nlohmann::json ReadJson(const fs::path& path) {
   std::ifstream in(path);
@@ -138,35 +107,18 @@ void Render(RenderArgs args) {
   std::printf("rendered %ld frames, replay state hash %s matches the run\n", frames, hash);
 }
 
-void Plot(const std::string& dir) {
-  const LogTable log = ReadLog(dir);
-  std::vector<Eigen::Vector2d> desired, actual;
-  std::vector<double> t, lateral, heading;
-  const bool closed = log.Has("des_x") && log.Has("true_x") && log.Has("lateral_deviation") &&
-                      log.Has("heading_error");
-  for (size_t i = 0; i < log.rows.size(); ++i) {
-    if (closed) {
-      desired.emplace_back(log.At(i, "des_x"), log.At(i, "des_y"));
-      actual.emplace_back(log.At(i, "true_x"), log.At(i, "true_y"));
-      t.push_back(log.At(i, "t"));
-      lateral.push_back(log.At(i, "lateral_deviation"));
-      heading.push_back(log.At(i, "heading_error"));
-    } else {
-      // open loop: no desired path; the EPM centre's ground track is what the capsule follows
-      desired.emplace_back(log.At(i, "epm_x"), log.At(i, "epm_y"));
-      actual.emplace_back(log.At(i, "capsule_x"), log.At(i, "capsule_y"));
-    }
-  }
-  const fs::path out(dir);
-  // check every output first, so a bad folder leaves no partial set of plots
-  render::CheckWritablePath((out / "path.png").string(), "plot");
-  render::WritePlotPng(render::MakePathPlot(desired, actual), (out / "path.png").string());
-  std::printf("%s\n", (out / "path.png").c_str());
-  if (closed) {
-    render::WritePlotPng(render::MakeLateralDeviationPlot(t, lateral), (out / "lateral.png").string());
-    render::WritePlotPng(render::MakeHeadingErrorPlot(t, heading), (out / "heading.png").string());
-    std::printf("%s\n%s\n", (out / "lateral.png").c_str(), (out / "heading.png").c_str());
-  }
+struct PlotArgs {
+  std::string dir, out, size;
+  double dpi = 0;
+};
+
+// Through matplotlib: python/capsim/plot.py's run figure (app/python_plot.h).
+void Plot(const PlotArgs& args) {
+  const std::string out = args.out.empty() ? (fs::path(args.dir) / "figure.png").string() : args.out;
+  std::vector<std::string> a = {args.dir, "--out", out};
+  if (!args.size.empty()) a.insert(a.end(), {"--size", args.size});
+  if (args.dpi > 0) a.insert(a.end(), {"--dpi", std::to_string(args.dpi)});
+  RunPythonPlot(a);
 }
 
 void AddVideoOptions(CLI::App* cmd, VideoRequest* video) {
@@ -185,10 +137,13 @@ CommandRegistration registration([](CLI::App& app) {
   AddVideoOptions(cmd, &args->video);
   cmd->callback([args] { Render(*args); });
 
-  auto dir = std::make_shared<std::string>();
-  CLI::App* plot = app.add_subcommand("plot", "Write Fig. 6/7-style PNG plots of a run's log.csv into its folder");
-  plot->add_option("DIR", *dir, "folder written by capsim run --out")->required();
-  plot->callback([dir] { Plot(*dir); });
+  auto plot_args = std::make_shared<PlotArgs>();
+  CLI::App* plot = app.add_subcommand("plot", "Fig. 6/7-style figure of a run (all its trials, or one trial's folder) through matplotlib");
+  plot->add_option("DIR", plot_args->dir, "folder written by capsim run --out, or one of its trial_<k>/")->required();
+  plot->add_option("--out", plot_args->out, "figure file: .pdf, .svg or .png (default DIR/figure.png)");
+  plot->add_option("--size", plot_args->size, "WIDTHxHEIGHT in inches (default 7x7.5)");
+  plot->add_option("--dpi", plot_args->dpi, "resolution of a PNG (default 200)");
+  plot->callback([plot_args] { Plot(*plot_args); });
 });
 
 }  // namespace

@@ -1,5 +1,5 @@
 // `capsim sweep SCENE --out DIR --set key=values... [--trials K] [--jobs N] [--shard I/N]`,
-// `capsim sweep merge DIR... --out DIR` and `capsim sweep plot DIR --x KEY --out FILE.png`
+// `capsim sweep merge DIR... --out DIR` and `capsim sweep plot DIR --x KEY --out FIG.pdf|svg|png`
 // (planning sweep/sweep_plan.h, running and merging sweep/sweep_runner.h). Everything is
 // validated before the first run: bad input is one line on stderr, exit code 2, no run folder.
 // Exit codes of `capsim sweep`: 0 every run of the shard ok; 1 every run was made (and recorded in
@@ -19,11 +19,8 @@
 #include <vector>
 
 #include "common/cli_checks.h"
-#include "render/image.h"
-#include "render/plot.h"
-#include "render/png_writer.h"
-#include "render/render_error.h"
 #include "app/command_registry.h"
+#include "app/python_plot.h"
 #include "app/output_dir.h"
 #include "scene/scene_error.h"
 #include "sweep/sweep_plan.h"
@@ -74,99 +71,26 @@ void Sweep(const SweepArgs& args) {
 
 struct PlotArgs {
   std::string dir, x, out;
-  std::vector<std::string> y = {"lateral_deviation", "heading_error"};
+  std::vector<std::string> y;  // empty: capsim.plot's default (the mean lateral deviation and heading error)
   bool logx = false;
+  std::string size;
+  double dpi = 0;
 };
 
-// Runs that ran to their end: ok, or expect-failed (their figures are whole; a bound missed is a
-// result worth plotting). Failed (stopped) and error runs are left out.
-bool Plotted(const std::string& status) { return status == "ok" || status == "expect-failed"; }
-
-// Column `y` of the plotted rows by x value: {x -> values}. Uses `col`, which must exist.
-std::map<double, std::vector<double>> Group(const std::vector<std::vector<std::string>>& csv,
-                                            size_t xcol, size_t col, size_t status) {
-  std::map<double, std::vector<double>> g;
-  for (size_t r = 1; r < csv.size(); ++r) {
-    if (csv[r].size() <= std::max({xcol, col, status}) || !Plotted(csv[r][status])) continue;
-    char* end = nullptr;
-    const double x = std::strtod(csv[r][xcol].c_str(), &end);
-    const double v = std::strtod(csv[r][col].c_str(), nullptr);
-    if (end == csv[r][xcol].c_str()) throw UsageError("--x: value '" + csv[r][xcol] + "' is not a number");
-    g[x].push_back(v);
-  }
-  return g;
-}
-
+// Through matplotlib: python/capsim/plot.py's sweep figure (app/python_plot.h).
 void Plot(const PlotArgs& args) {
-  std::vector<std::vector<std::string>> csv;
-  csv = sim::ReadSweepCsv((fs::path(args.dir) / "sweep.csv").string());
-  if (csv.size() < 2) throw UsageError(args.dir + "/sweep.csv: no runs");
-  const std::vector<std::string>& head = csv[0];
-  auto find = [&](const std::string& name) -> long {
-    for (size_t i = 0; i < head.size(); ++i)
-      if (head[i] == name) return static_cast<long>(i);
-    return -1;
-  };
-  auto find_prefix = [&](const std::string& prefix) -> long {
-    for (size_t i = 0; i < head.size(); ++i)
-      if (head[i].rfind(prefix, 0) == 0) return static_cast<long>(i);
-    return -1;
-  };
-  const long xcol = find(args.x), status = find("status");
-  if (xcol < 0 || status < 0) throw UsageError("--x " + args.x + ": not a column of " + args.dir + "/sweep.csv");
-  std::vector<render::PlotSpec> specs;
-  for (const std::string& y : args.y) {
-    // y_mean_<unit> / y_max_<unit> (closed-loop metrics): mean of the runs' means, max of their
-    // maxima over the trials; else a plain column: its mean and max over the trials.
-    long mean_col = find_prefix(y + "_mean_"), max_col = find_prefix(y + "_max_");
-    std::string unit;
-    if (mean_col >= 0 && max_col >= 0) {
-      unit = head[mean_col].substr(y.size() + 6);
-    } else if (find(y) >= 0) {
-      mean_col = max_col = find(y);
-    } else {
-      throw UsageError("--y " + y + ": no column " + y + " or " + y + "_mean_*/" + y + "_max_* in " + args.dir + "/sweep.csv");
-    }
-    render::PlotSpec spec;
-    spec.width = 900;
-    spec.height = 450;
-    spec.title = y + " against " + args.x;  // short enough for the panel width
-    spec.x_label = args.logx ? "log10 " + args.x : args.x;
-    spec.y_label = unit.empty() ? y : y + " (" + unit + ")";
-    const auto means = Group(csv, xcol, mean_col, status), maxes = Group(csv, xcol, max_col, status);
-    render::PlotSeries sm, sx;
-    sm.label = "mean of trials";
-    sx.label = "max of trials";
-    sx.color = {0.8f, 0.2f, 0.1f};
-    sx.dashed = true;
-    for (const auto& [x, v] : means) {
-      double s = 0;
-      for (double e : v) s += e;
-      sm.x.push_back(args.logx ? std::log10(x) : x);
-      sm.y.push_back(s / v.size());
-    }
-    for (const auto& [x, v] : maxes) {
-      sx.x.push_back(args.logx ? std::log10(x) : x);
-      sx.y.push_back(*std::max_element(v.begin(), v.end()));
-    }
-    if (sm.x.empty()) throw UsageError(args.dir + "/sweep.csv: no run that ran to its end (ok or expect-failed) to plot");
-    spec.series = {sm, sx};
-    specs.push_back(spec);
+  if (!fs::is_regular_file(fs::path(args.dir) / "sweep.csv"))
+    throw UsageError(args.dir + ": no sweep.csv (expected the folder capsim sweep wrote)");
+  std::vector<std::string> a = {args.dir, "--x", args.x, "--out", args.out};
+  if (!args.y.empty()) {
+    std::string ys;
+    for (const std::string& y : args.y) ys += (ys.empty() ? "" : ",") + y;
+    a.insert(a.end(), {"--y", ys});
   }
-  render::CheckWritablePath(args.out, "--out");
-  // panels stacked top to bottom in one PNG
-  std::vector<render::Image> panels;
-  int height = 0;
-  for (const auto& s : specs) panels.push_back(render::DrawPlot(s)), height += s.height;
-  render::Image all(specs[0].width, height, render::Rgb{255, 255, 255});
-  int top = 0;
-  for (const render::Image& p : panels) {
-    for (int v = 0; v < p.height(); ++v)
-      for (int u = 0; u < p.width(); ++u) all.set(u, top + v, p.at(u, v));
-    top += p.height();
-  }
-  render::WritePng(all, args.out);
-  std::printf("wrote %s\n", args.out.c_str());
+  if (args.logx) a.push_back("--logx");
+  if (!args.size.empty()) a.insert(a.end(), {"--size", args.size});
+  if (args.dpi > 0) a.insert(a.end(), {"--dpi", std::to_string(args.dpi)});
+  RunPythonPlot(a);
 }
 
 CommandRegistration registration([](CLI::App& app) {
@@ -197,13 +121,17 @@ CommandRegistration registration([](CLI::App& app) {
   });
 
   auto plot = std::make_shared<PlotArgs>();
-  CLI::App* pcmd = cmd->add_subcommand("plot", "PNG of summary figures (mean and max over trials) against one swept key");
+  CLI::App* pcmd = cmd->add_subcommand("plot", "Figure of summary figures against one swept key: each run, mean and sd over the trials (matplotlib)");
   pcmd->add_option("DIR", plot->dir, "sweep folder")->required();
   pcmd->add_option("--x", plot->x, "the swept key on the x axis")->required();
-  pcmd->add_option("--y", plot->y, "figures, one panel each (default: lateral_deviation heading_error)")
+  pcmd->add_option("--y", plot->y,
+                   "summary figures, one panel each; a prefix such as lateral_deviation: its _mean_ and _max_ "
+                   "(default: lateral_deviation_mean_mm,heading_error_mean_rad)")
       ->delimiter(',');
-  pcmd->add_flag("--logx", plot->logx, "x axis in decades (log10)");
-  pcmd->add_option("--out", plot->out, "PNG file")->required();
+  pcmd->add_flag("--logx", plot->logx, "x axis in decades");
+  pcmd->add_option("--out", plot->out, "figure file: .pdf, .svg or .png")->required();
+  pcmd->add_option("--size", plot->size, "WIDTHxHEIGHT in inches (default 6x5)");
+  pcmd->add_option("--dpi", plot->dpi, "resolution of a PNG (default 200)");
   pcmd->callback([plot] { Plot(*plot); });
 
   cmd->callback([cmd, merge, pcmd, args] {

@@ -1,8 +1,10 @@
 """capsim.plot: the figure of a multi-trial run has its three panels, one line per trial plus the
 desired path and the mean, labels in mm and rad, and is written as PDF, SVG and PNG at the size and
-DPI asked for; bad arguments are one line and exit 2."""
+DPI asked for; an open-loop run draws the capsule and the EPM's track; a sweep's figure has every
+run, the mean per value and the sd over the trials; bad arguments are one line and exit 2."""
 import os
 import struct
+import subprocess
 
 import pytest
 
@@ -10,6 +12,7 @@ import capsim
 from capsim import plot
 
 SOURCE = os.environ.get("CAPSIM_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+BINARY = os.environ.get("CAPSIM_BINARY_DIR", os.path.join(SOURCE, "build"))
 
 
 @pytest.fixture(scope="module")
@@ -64,4 +67,53 @@ def test_bad_arguments_are_one_line_and_exit_2(run_dir, tmp_path, capsys):
     assert plot.main([str(tmp_path), "--out", str(tmp_path / "f.pdf")]) == 2
     err = capsys.readouterr().err.strip().split("\n")
     assert len(err) == 4 and all(line.startswith("capsim.plot: ") for line in err)
+    assert not (tmp_path / "f.pdf").exists()
+
+
+def test_an_open_loop_run_draws_the_capsule_and_the_epm_track(tmp_path):
+    out = tmp_path / "drag"
+    done = subprocess.run([os.path.join(BINARY, "capsim"), "run", os.path.join(SOURCE, "scenes", "drag.yaml"),
+                           "--set", "run.duration=1.0", "--out", str(out)], capture_output=True)
+    assert done.returncode == 0, done.stderr
+    fig, trials = plot.figure(str(out))
+    assert trials == 1
+    path, heights = fig.axes
+    labels = [t.get_text() for t in path.get_legend().get_texts()]
+    assert labels == ["capsule", "EPM centre"]           # not "desired": nothing is desired here
+    assert len(path.lines) == 2 and path.get_aspect() == 1.0
+    assert heights.get_xlabel() == "t (s)" and heights.get_ylabel() == "z (mm)"
+
+
+@pytest.fixture(scope="module")
+def sweep_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sweep") / "s"
+    capsim.sweep(os.path.join(SOURCE, "scenes", "line.yaml"), {"tether.bending_stiffness": [1e-5, 1e-4, 1e-3]},
+                 trials=2, out=out, jobs=2, overrides={"run.duration": 6.0})
+    return str(out)
+
+
+def test_a_sweep_draws_each_run_and_the_mean_and_sd_per_value(sweep_dir, tmp_path):
+    fig = plot.sweep_figure(sweep_dir, "tether.bending_stiffness", ["lateral_deviation"], logx=True)
+    mean_ax, max_ax = fig.axes                          # the prefix: its _mean_ and _max_ columns
+    assert mean_ax.get_ylabel() == "mean lateral deviation (mm)"
+    assert max_ax.get_ylabel() == "max lateral deviation (mm)"
+    table = capsim.read_sweep(sweep_dir)
+    runs, means = mean_ax.lines[0], mean_ax.lines[1]
+    assert len(runs.get_xdata()) == 6 and runs.get_marker() == "o"     # every run
+    assert list(means.get_xdata()) == [1e-5, 1e-4, 1e-3]                # one mean per value
+    expected = table.groupby("tether.bending_stiffness")["lateral_deviation_mean_mm"].mean().to_numpy()
+    assert means.get_ydata() == pytest.approx(expected)
+    assert len(mean_ax.collections) == 1 and len(mean_ax.collections[0].get_segments()) == 3  # sd bars
+    assert mean_ax.get_xscale() == "log"
+    out = str(tmp_path / "sweep.svg")
+    assert plot.main([sweep_dir, "--x", "tether.bending_stiffness", "--out", out]) == 0
+    assert "mean heading error (rad)" in open(out).read()
+
+
+def test_a_sweep_figure_with_a_bad_key_is_one_line_and_exit_2(sweep_dir, tmp_path, capsys):
+    assert plot.main([sweep_dir, "--out", str(tmp_path / "f.pdf")]) == 2        # no --x
+    assert plot.main([sweep_dir, "--x", "nope", "--out", str(tmp_path / "f.pdf")]) == 2
+    assert plot.main([sweep_dir, "--x", "tether.bending_stiffness", "--y", "nope", "--out", str(tmp_path / "f.pdf")]) == 2
+    err = capsys.readouterr().err.strip().split("\n")
+    assert len(err) == 3 and all(line.startswith("capsim.plot: ") for line in err)
     assert not (tmp_path / "f.pdf").exists()

@@ -94,11 +94,15 @@ TEST(RenderCliTest, RunWithVideoThenRenderAndPlot) {
   EXPECT_TRUE(fs::exists(frames + "/frame_000004.png"));
   EXPECT_FALSE(fs::exists(frames + "/frame_000005.png"));
 
+  // through matplotlib (python/tests checks the figure's content)
   const RunResult plot = RunCapsim({"plot", dir});
   ASSERT_EQ(plot.exit_code, 0) << plot.err;
-  ASSERT_TRUE(fs::exists(dir + "/path.png"));
-  EXPECT_GT(fs::file_size(dir + "/path.png"), 1000u);
-  EXPECT_EQ(ReadAll(dir + "/path.png").substr(1, 3), "PNG");
+  ASSERT_TRUE(fs::exists(dir + "/figure.png"));
+  EXPECT_GT(fs::file_size(dir + "/figure.png"), 1000u);
+  EXPECT_EQ(ReadAll(dir + "/figure.png").substr(1, 3), "PNG");
+  const RunResult pdf = RunCapsim({"plot", dir, "--out", dir + "/f.pdf", "--size", "4x3"});
+  ASSERT_EQ(pdf.exit_code, 0) << pdf.err;
+  EXPECT_EQ(ReadAll(dir + "/f.pdf").substr(0, 4), "%PDF");
   fs::remove_all(dir);
 }
 
@@ -213,6 +217,7 @@ TEST(RenderCliTest, BadInputsExit2BeforeTheRunWithNoFiles) {
              "/nonexistent_dir_capsim/x/v.mp4"}), "v.mp4"},
       {{"render", dir + "/missing", "--out", dir + "/v.mp4"}, "run_source.json"},
       {{"plot", dir + "/missing"}, "log.csv"},
+      {{"plot", SourcePath("scenes"), "--out", dir + "/f.jpg"}, "f.jpg"},
   };
   for (const Case& c : cases) {
     const RunResult r = RunCapsim(c.args);

@@ -305,14 +305,25 @@ TEST(SweepCli, ShardsMergeIntoTheFullSweep) {
   EXPECT_THAT(m.err, HasSubstr("different sweep"));
 }
 
-TEST(SweepCli, PlotWritesAPng) {
+// Through matplotlib (python/tests checks the figure's content): a PNG, and one line, exit 2, no
+// file for a key that is not a column.
+TEST(SweepCli, PlotWritesAFigure) {
   const std::string a = Temp("plot");
   ASSERT_EQ(Capsim(SweepArgs(a)).exit_code, 0);
   const RunResult r = Capsim({"sweep", "plot", a, "--x", "tether.bending_stiffness", "--logx", "--y",
                               "steps,simulated_time_s", "--out", a + "/plot.png"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(ReadAll(a + "/plot.png").substr(1, 3), "PNG");
-  EXPECT_EQ(Capsim({"sweep", "plot", a, "--x", "nope", "--out", a + "/p.png"}).exit_code, 2);
+  for (const char* bad : {"--x", "--y"}) {
+    std::vector<std::string> args = {"sweep", "plot", a, "--x", "tether.bending_stiffness", "--out", a + "/p.png"};
+    args.insert(args.end(), {bad, "nope"});
+    if (std::string(bad) == "--x") args = {"sweep", "plot", a, "--x", "nope", "--out", a + "/p.png"};
+    const RunResult e = Capsim(args);
+    EXPECT_EQ(e.exit_code, 2) << bad;
+    EXPECT_THAT(e.err, HasSubstr("nope"));
+    EXPECT_EQ(std::count(e.err.begin(), e.err.end(), '\n'), 1) << e.err;
+    EXPECT_FALSE(fs::exists(a + "/p.png"));
+  }
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include "common/input_error.h"
 #include "scene/scene_chain.h"
 #include "scene/scene_loader.h"
+#include "scene/scene_trajectory.h"
 #include "sim/capsule_sensors.h"
 #include "sim/closed_loop.h"
 #include "sim/closed_loop_trials.h"
@@ -40,7 +41,17 @@ class Simulator {
       throw InputError(scene_.file + ": trajectory: Simulator(controller=True) runs the closed loop; this scene has none");
     if (controller_ && scene_.arm.urdf.empty())
       throw InputError(scene_.file + ": arm.urdf: Simulator(controller=True) needs the scene's arm");
+    if (scene_.trajectory.type != sim::TrajectorySpec::Type::kNone) {
+      std::string why;
+      trajectory_ = sim::MakeSceneTrajectory(scene_.trajectory, &why);
+      if (!trajectory_) throw InputError(scene_.file + ": " + why);
+    }
     Reset();
+  }
+  // The scene's desired path (null: the scene has none).
+  const controller::Trajectory& trajectory() const {
+    if (!trajectory_) throw InputError(scene_.file + ": trajectory: the scene has no desired path");
+    return *trajectory_;
   }
   void Reset() {
     loop_.reset();
@@ -109,6 +120,7 @@ class Simulator {
   std::unique_ptr<sim::CapsuleSensors> sensors_;
   std::int64_t control_every_ = 1;
   std::string stopped_;
+  std::unique_ptr<controller::Trajectory> trajectory_;
 };
 
 py::dict SensorReadings(const Simulator& s) {
@@ -176,6 +188,12 @@ PYBIND11_MODULE(_capsim, m) {
       .def_property_readonly("seed", [](const sim::Scene& s) { return s.run.seed; })
       .def_property_readonly("trials", [](const sim::Scene& s) { return s.run.trials; })
       .def_property_readonly("tether_links", [](const sim::Scene& s) { return s.tether.params.links; })
+      .def_property_readonly("metric_window", [](const sim::Scene& s) {
+        std::string why;
+        const auto tr = sim::MakeSceneTrajectory(s.trajectory, &why);
+        if (!tr) throw InputError(s.file + ": trajectory: the scene has no desired path");
+        return std::make_pair(s.trajectory.start_time + s.trajectory.transient, tr->end_time());
+      }, "(start, end) of the window the metrics are taken over, s: the start-up transient's end, the path's end")
       .def_property_readonly("closed_loop", [](const sim::Scene& s) {
         return s.trajectory.type != sim::TrajectorySpec::Type::kNone;
       });
@@ -220,6 +238,32 @@ PYBIND11_MODULE(_capsim, m) {
              if (!s.loop()) throw InputError("Simulator.metrics: only with the built-in controller (Simulator(scene, controller=True))");
              return sim::MetricsJson(s.loop()->samples()).dump();
            }, "the closed loop's summary metrics over the steps so far (JSON, as summary.json's)")
+      .def("epm_jacobian", [](const Simulator& s, const std::optional<Eigen::VectorXd>& q) {
+             if (!s.world().has_arm()) throw InputError("Simulator.epm_jacobian: the scene has no arm");
+             const Eigen::VectorXd qq = q ? *q : s.world().q();
+             if (qq.size() != s.world().arm()->dof())
+               throw InputError("Simulator.epm_jacobian: q: expected " + std::to_string(s.world().arm()->dof()) + " joint angles");
+             return controller::CalcEpmJacobian(s.world().arm()->chain(), qq);
+           }, py::arg("q") = py::none(),
+           "geometric Jacobian of the EPM centre at q (default: the measured joints): [v; omega] = J q_dot, W, 6 x n")
+      .def("desired", [](const Simulator& s, double t) {
+             const controller::TrajectorySample d = s.trajectory().Sample(t);
+             py::dict r;
+             r["position"] = d.p_des;
+             r["velocity"] = d.p_des_dot;
+             r["heading"] = d.h_des;
+             r["finished"] = d.finished;
+             return r;
+           }, py::arg("t"), "the scene's desired capsule pose at time t (s): position (m), velocity (m/s), heading, W")
+      .def("path_errors", [](const Simulator& s, const Eigen::Vector3d& p, const Eigen::Vector3d& h) {
+             const controller::Trajectory& tr = s.trajectory();
+             const Eigen::Vector3d h_plane(h.x(), h.y(), 0);
+             return std::make_pair(tr.LateralDeviation(p), h_plane.norm() > 0 ? tr.HeadingError(p, h_plane) : M_PI / 2);
+           }, py::arg("position"), py::arg("heading"),
+           "the paper's metrics of a capsule magnet position (m) and heading against the scene's path: "
+           "(signed lateral deviation, m; heading error in the plane, rad), as capsim run measures them")
+      .def_property_readonly("capsule_heading", [](const Simulator& s) { return Eigen::Vector3d(s.world().X_WC().linear().col(2)); },
+                             "the capsule's axis (its C z), unit, W")
       .def_property_readonly("contact_points", [](const Simulator& s) { return s.world().ContactPoints(); },
                              "contact points of the tether and capsule after the last step")
       .def("set_epm_pose", [](Simulator& s, const Eigen::Vector3d& p, const Eigen::Vector4d& q_wxyz) {

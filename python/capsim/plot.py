@@ -7,8 +7,8 @@ RUN_DIR is what `capsim run` (or capsim.run) wrote: a folder of trial_<k>/ folde
 is drawn) or one trial's folder. The format follows FIG's extension (pdf, svg, png). One figure,
 three panels:
   - the path in the plane, equal axes: the desired path dashed, each trial's path thin, their mean
-    bold, and the spread of the lateral deviation about the desired path shaded at one and three
-    standard deviations over the trials (as the paper shades its runs);
+    bold, and about the mean path the spread of the lateral deviation over the trials shaded at one
+    and three standard deviations (as the paper shades its runs);
   - the lateral deviation against x (against the distance along the path where the path turns
     back in x, as a lumen's does): each trial, their mean;
   - the heading error in radians, against the same.
@@ -114,18 +114,21 @@ def figure(run_dir, size=(7.0, 7.5), title=None):
     des_x, des_y = logs[0]["des_x"], logs[0]["des_y"]
     lateral = np.array([log["lateral_deviation"] for log in logs])  # signed, m
     sd = lateral.std(axis=0)
+    mean_lateral = lateral.mean(axis=0)
     # the path's left normal from the desired heading (in the plane)
     hx, hy = logs[0]["des_hx"], logs[0]["des_hy"]
     norm = np.hypot(hx, hy)
     nx, ny = -hy / norm, hx / norm
     mm = 1e3
     for k, alpha in ((3, 0.18), (1, 0.35)):
-        # the band as a polygon: one side out, the other back
-        left = np.c_[des_x + k * sd * nx, des_y + k * sd * ny]
-        right = np.c_[des_x - k * sd * nx, des_y - k * sd * ny]
+        # about the mean path (the desired point moved by the mean lateral deviation along the
+        # path's normal), k sd of the lateral deviation over the trials either side; the band as a
+        # polygon: one side out, the other back
+        left = np.c_[des_x + (mean_lateral + k * sd) * nx, des_y + (mean_lateral + k * sd) * ny]
+        right = np.c_[des_x + (mean_lateral - k * sd) * nx, des_y + (mean_lateral - k * sd) * ny]
         poly = np.vstack([left, right[::-1]]) * mm
         ax_path.fill(poly[:, 0], poly[:, 1], color=OKABE_ITO[5], alpha=alpha, lw=0,
-                     label=f"desired +- {k} sd of the lateral deviation")
+                     label=f"mean +- {k} sd over the trials")
     ax_path.plot(des_x * mm, des_y * mm, "--", color="black", lw=1.0, label="desired")
     for i, log in enumerate(logs):
         ax_path.plot(log["true_x"] * mm, log["true_y"] * mm, color=TRIALS[i % len(TRIALS)], lw=0.6,
@@ -149,7 +152,7 @@ def figure(run_dir, size=(7.0, 7.5), title=None):
 
     for i, log in enumerate(logs):
         ax_lat.plot(along * mm, log["lateral_deviation"] * mm, color=TRIALS[i % len(TRIALS)], lw=0.6, alpha=0.8)
-    ax_lat.plot(along * mm, lateral.mean(axis=0) * mm, color=MEAN, lw=1.6, label="mean")
+    ax_lat.plot(along * mm, mean_lateral * mm, color=MEAN, lw=1.6, label="mean")
     ax_lat.axhline(0, color="black", lw=0.6, ls="--")
     ax_lat.set_xlabel(along_label)
     ax_lat.set_ylabel("lateral deviation (mm)")

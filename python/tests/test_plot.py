@@ -117,3 +117,23 @@ def test_a_sweep_figure_with_a_bad_key_is_one_line_and_exit_2(sweep_dir, tmp_pat
     err = capsys.readouterr().err.strip().split("\n")
     assert len(err) == 3 and all(line.startswith("capsim.plot: ") for line in err)
     assert not (tmp_path / "f.pdf").exists()
+
+
+def test_the_bands_are_centred_on_the_mean_path_and_as_wide_as_the_spread(run_dir):
+    import numpy as np
+    fig, trials = plot.figure(run_dir)
+    path = fig.axes[0]
+    logs = [plot._windowed(capsim.read_log(os.path.join(d, "log.csv")),
+                           __import__("json").load(open(os.path.join(d, "summary.json")))["metric_window_s"])
+            for d in plot.trial_dirs(run_dir)]
+    lateral = np.array([log["lateral_deviation"] for log in logs])
+    for patch, k in zip(path.patches, (3, 1)):
+        xy = patch.get_xy()[:-1] / 1e3           # the closing vertex repeats the first
+        n = len(xy) // 2
+        left, right = xy[:n], xy[n:][::-1]
+        # the band's middle is the desired path moved by the mean lateral deviation; its width 2 k sd
+        hx, hy = logs[0]["des_hx"], logs[0]["des_hy"]
+        normal = np.c_[-hy, hx] / np.hypot(hx, hy)[:, None]
+        offset = ((left + right) / 2 - np.c_[logs[0]["des_x"], logs[0]["des_y"]]) * normal
+        assert offset.sum(axis=1) == pytest.approx(lateral.mean(axis=0), abs=1e-9)
+        assert np.hypot(*(left - right).T) == pytest.approx(2 * k * lateral.std(axis=0), abs=1e-9)

@@ -15,7 +15,7 @@ namespace capsim::hardware {
 
 enum class EventKind : int {
   kConnected = 0,   // a peer said hello / first packet
-  kPacketDropped,   // malformed packet (detail: the decode reason)
+  kPacketDropped,   // a packet dropped: malformed (detail: the decode reason) or not from the peer
   kPacketLost,      // gap in the sequence numbers
   kDuplicate,       // sequence number seen before
   kReordered,       // sequence number older than the newest seen

@@ -31,6 +31,8 @@ class FaultInjectingChannel : public DatagramChannel {
   FaultInjectingChannel(std::unique_ptr<DatagramChannel> inner, const FaultSpec& spec)
       : inner_(std::move(inner)), spec_(spec), rng_(spec.seed) {}
   bool Send(const std::uint8_t* data, std::size_t size) override;
+  bool FromPeer() const override { return inner_->FromPeer(); }
+  bool AcceptSender() override { return inner_->AcceptSender(); }
   long Receive(std::uint8_t* data, std::size_t capacity, double timeout_s) override {
     return inner_->Receive(data, capacity, timeout_s);
   }

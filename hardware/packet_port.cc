@@ -49,6 +49,10 @@ bool PacketPort::Receive(Packet* packet, double timeout_s) {
                                     : Decode(buf, static_cast<std::size_t>(n), packet);
     if (status != DecodeStatus::kOk) {
       Drop(status, nan);
+    } else if (!channel_->FromPeer() &&
+               !(packet->header.type == MessageType::kHello && channel_->AcceptSender())) {
+      ++stats_.foreign;
+      if (events_) events_->Log(EventKind::kPacketDropped, nan, name_ + ": " + MessageTypeName(packet->header.type) + " from another sender than the peer");
     } else {
       const std::uint32_t seq = packet->header.sequence;
       const bool restart = packet->header.type == MessageType::kHello;

@@ -3,7 +3,9 @@
 // datagrams are dropped and counted by reason (protocol.h DecodeStatus), and sequence numbers
 // are checked: a packet whose number is not newer than the newest accepted one is a duplicate
 // or arrived out of order and is dropped (a control loop wants the newest state only); a jump
-// counts the packets lost in between. A Hello restarts the numbering (a restarted peer). Every
+// counts the packets lost in between. A Hello restarts the numbering (a restarted peer). Only the
+// channel's peer is heard (DatagramChannel::FromPeer): a packet from anyone else is dropped and
+// counted as foreign, but a Hello while there is no peer binds its sender (AcceptSender). Every
 // drop and gap is an EventLog event. Send numbers its packets and stamps the send time.
 #include <cstdint>
 #include <memory>
@@ -23,6 +25,7 @@ struct LinkStats {
   std::uint64_t duplicates = 0;  // same sequence number as an accepted packet
   std::uint64_t reordered = 0;   // older than the newest accepted packet
   std::uint64_t lost = 0;        // sequence numbers skipped
+  std::uint64_t foreign = 0;     // well-formed, but not from the peer: dropped
   std::uint64_t malformed() const;
 };
 

@@ -127,12 +127,22 @@ long UdpChannel::Receive(std::uint8_t* data, std::size_t capacity, double timeou
       if ((errno == ECONNREFUSED || errno == EINTR) && left > 0) continue;
       return -1;
     }
-    if (!connected_) {
-      peer_ = from;
-      has_peer_ = true;
-    }
+    last_from_ = from;
     return static_cast<long>(n);
   }
+}
+
+bool UdpChannel::FromPeer() const {
+  if (connected_) return true;
+  return has_peer_ && last_from_.sin_addr.s_addr == peer_.sin_addr.s_addr && last_from_.sin_port == peer_.sin_port;
+}
+
+bool UdpChannel::AcceptSender() {
+  if (!connected_ && !has_peer_) {
+    peer_ = last_from_;
+    has_peer_ = true;
+  }
+  return FromPeer();
 }
 
 }  // namespace capsim::hardware

@@ -1,9 +1,14 @@
 #pragma once
 // DatagramChannel over a POSIX UDP socket (IPv4). Two roles:
 //   Bind(host, port):    the arm / capsule side (capsim serve, or an adapter at the real arm): it
-//                        waits at a known port and answers whoever last sent to it;
+//                        waits at a known port; the sender of the first valid Hello becomes its
+//                        peer (AcceptSender, called by packet_port.h), for the whole session: it
+//                        answers that peer only, and datagrams from anyone else are marked
+//                        (FromPeer false) for the receiver to drop, so that a third socket cannot
+//                        divert the link;
 //   Connect(host, port): the controller side (capsim-control): sends to host:port from an
-//                        ephemeral port and accepts datagrams from that peer only.
+//                        ephemeral port and accepts datagrams from that peer only (the kernel
+//                        filters them).
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -26,6 +31,8 @@ class UdpChannel : public DatagramChannel {
 
   bool Send(const std::uint8_t* data, std::size_t size) override;
   long Receive(std::uint8_t* data, std::size_t capacity, double timeout_s) override;
+  bool FromPeer() const override;
+  bool AcceptSender() override;
   int local_port() const;
   bool has_peer() const { return has_peer_; }
 
@@ -35,6 +42,7 @@ class UdpChannel : public DatagramChannel {
   bool connected_ = false;  // Connect: the kernel filters and addresses the peer
   bool has_peer_ = false;
   sockaddr_in peer_{};
+  sockaddr_in last_from_{};  // the sender of the datagram the last Receive returned
 };
 
 // Resolves "127.0.0.1", "localhost" or a host name to an IPv4 address; false if it cannot.

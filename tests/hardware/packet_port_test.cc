@@ -1,5 +1,6 @@
 // PacketPort: malformed datagrams dropped and counted by reason, sequence checks (gap, duplicate,
-// reordering), Hello restarting the numbering, events logged; UdpChannel over loopback.
+// reordering), Hello restarting the numbering, events logged; UdpChannel over loopback, its peer
+// bound by the first Hello and kept against a third socket.
 #include "hardware/packet_port.h"
 
 #include <cstring>
@@ -142,7 +143,7 @@ TEST(PacketPort, MalformedDatagramsAreCountedByReason) {
   EXPECT_EQ(s.datagrams, 9u);
 }
 
-TEST(UdpChannel, LoopbackRoundTripAndPeerLearning) {
+TEST(UdpChannel, LoopbackRoundTripAndPeerBinding) {
   std::string error;
   auto server = UdpChannel::Bind("127.0.0.1", 0, &error);
   ASSERT_TRUE(server) << error;
@@ -156,13 +157,60 @@ TEST(UdpChannel, LoopbackRoundTripAndPeerLearning) {
   ASSERT_TRUE(client->Send(msg, 4));
   ASSERT_EQ(server->Receive(buf, sizeof buf, 1.0), 4);
   EXPECT_EQ(0, std::memcmp(buf, msg, 4));
-  ASSERT_TRUE(server->Send(msg, 3));  // answers whoever sent last
+  EXPECT_FALSE(server->FromPeer());    // a datagram alone binds nothing
+  EXPECT_FALSE(server->Send(msg, 3));
+  EXPECT_TRUE(server->AcceptSender());  // (a valid Hello, for the packet port)
+  EXPECT_TRUE(server->FromPeer());
+  ASSERT_TRUE(server->Send(msg, 3));
   ASSERT_EQ(client->Receive(buf, sizeof buf, 1.0), 3);
   EXPECT_EQ(client->Receive(buf, sizeof buf, 0.01), -1);
   // an oversized datagram reports its real size
   std::vector<std::uint8_t> big(1000, 7);
   ASSERT_TRUE(client->Send(big.data(), big.size()));
   EXPECT_EQ(server->Receive(buf, sizeof buf, 1.0), 1000);
+}
+
+// A third socket on the same machine floods the bound side's port with garbage and with
+// well-formed Hellos (and joint targets) once the controller's Hello has bound the link: nothing
+// it sends is accepted, every reply still goes to the controller, and its packets are counted as
+// foreign.
+TEST(UdpChannel, AThirdSocketCannotTakeOverTheLink) {
+  std::string error;
+  auto bound = UdpChannel::Bind("127.0.0.1", 0, &error);
+  ASSERT_TRUE(bound) << error;
+  const int port = bound->local_port();
+  PacketPort server(std::move(bound), "robot", nullptr);
+  PacketPort controller(UdpChannel::Connect("127.0.0.1", port, &error), "controller", nullptr);
+  auto attacker = UdpChannel::Connect("127.0.0.1", port, &error);
+  ASSERT_TRUE(attacker) << error;
+  Packet hello;
+  hello.header.type = MessageType::kHello;
+  hello.hello.dof = 2;
+  ASSERT_TRUE(controller.Send(&hello));
+  Packet got;
+  ASSERT_TRUE(server.Receive(&got, 1.0));
+  EXPECT_EQ(got.header.type, MessageType::kHello);
+  Packet targets;
+  targets.header.type = MessageType::kJointTargets;
+  targets.targets.joint_count = 2;
+  for (int round = 0; round < 50; ++round) {
+    const std::uint8_t garbage[] = {0x43, 0x53, 0x49, 0x4D, 9, 9, 9};
+    ASSERT_TRUE(attacker->Send(garbage, sizeof garbage));
+    const std::vector<std::uint8_t> h = Encoded(hello, 0), t = Encoded(targets, 1 + round);
+    ASSERT_TRUE(attacker->Send(h.data(), h.size()));
+    ASSERT_TRUE(attacker->Send(t.data(), t.size()));
+    // the server hears nothing of it; its state reply reaches the controller
+    EXPECT_FALSE(server.Receive(&got, 0.005)) << round;
+    Packet state = State(0.01 * round);
+    ASSERT_TRUE(server.Send(&state));
+    ASSERT_TRUE(controller.Receive(&got, 1.0)) << round;
+    EXPECT_EQ(got.header.type, MessageType::kJointState);
+  }
+  EXPECT_EQ(server.stats().foreign, 100u);  // the Hellos and the targets
+  EXPECT_EQ(server.stats().malformed(), 50u);
+  EXPECT_EQ(server.stats().accepted, 1u);   // the controller's Hello
+  std::uint8_t buf[kMaxPacketSize];
+  EXPECT_EQ(attacker->Receive(buf, sizeof buf, 0.05), -1);  // nothing was diverted to it
 }
 
 TEST(UdpChannel, BadAddressesAreReportedNotThrown) {

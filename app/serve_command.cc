@@ -75,7 +75,7 @@ void Serve(const ServeArgs& args) {
   try {
     endpoint = std::make_unique<sim::RemoteEndpoint>(options, arm.chain.dof(), &events);
   } catch (const std::runtime_error& e) {
-    throw UsageError(e.what());  // a port in use or out of range
+    throw UsageError(e.what());  // a port in use or out of range, --resend past its rule
   }
   const std::filesystem::path dir(args.out);
   std::error_code ec;
@@ -107,6 +107,7 @@ void Serve(const ServeArgs& args) {
   hw["answered"] = stats.answered;
   hw["watchdog_ticks"] = stats.watchdog_ticks;
   hw["stale_answers"] = stats.stale_answers;
+  hw["resends"] = stats.resends;
   hw["round_trip_median_s"] = Percentile(stats.round_trip_s, 0.5);
   hw["round_trip_p99_s"] = Percentile(stats.round_trip_s, 0.99);
   hw["robot_link"] = robot;
@@ -157,6 +158,10 @@ CommandRegistration registration([](CLI::App& app) {
   cmd->add_flag("--lock-step", args->lock_step, "wait for each tick's targets (deterministic; default)");
   cmd->add_flag("--real-time", args->real_time, "pace to the wall clock, use the newest targets");
   cmd->add_option("--timeout", args->remote.timeout, "watchdog: s without targets before holding")
+      ->check(cli_checks::Positive());
+  cmd->add_option("--resend", args->remote.resend_interval,
+                  "lock-step: s between re-sends of a tick's sample and state while its targets have not come "
+                  "(default 0.05; at most a quarter of --timeout and of capsim-control's --robot-timeout)")
       ->check(cli_checks::Positive());
   cmd->add_option("--connect-timeout", args->remote.connect_timeout,
                   "s to wait for capsim-control's hello")

@@ -144,7 +144,7 @@ void ControlServer::HandleState(const Header& header, const JointState& state) {
       Answer(header.sequence, t, 0);
     } else {
       Log(EventKind::kSensorStale, t, "no capsule sample for this tick: targets repeated");
-      Answer(header.sequence, t, JointTargets::kNoStep);
+      Answer(header.sequence, t, JointTargets::kNoStep | JointTargets::kSensorStale);
     }
     return;
   }

@@ -9,7 +9,9 @@
 // times differ from k dt by round-off, each step once); other states get the last targets again
 // (kNoStep). A step needs a capsule sample newer than the last one used and not older than the
 // state (waiting up to sensor_wait for it): the sample's time is the controller's time. Without
-// one the targets are repeated (sensor-stale event); once no fresh sample came for
+// one the targets are repeated (sensor-stale event, flags kNoStep | kSensorStale: a lock-step arm
+// side sends that tick's sample and state again); a state whose tick has stepped (an arm side's
+// re-send after a lost answer) gets that step's targets again; once no fresh sample came for
 // sensor_timeout of state time, the controller stops cleanly: it holds the last targets with
 // status invalid-input and the kStopped flag until the session ends (sensor-lost event).
 // Each step's targets carry the estimator's output (sensors mode; kNoEstimate without an

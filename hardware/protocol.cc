@@ -23,7 +23,7 @@ namespace {
 
 constexpr std::size_t kHelloSize = 8, kJointStateSize = 72, kTargetsSize = 296, kPoseSize = 48,
                       kSensorSize = 104;
-constexpr std::uint32_t kTargetFlagMask = (1u << 8) - 1;
+constexpr std::uint32_t kTargetFlagMask = (1u << 9) - 1;  // JointTargets::kJointLimited .. kSensorStale
 
 // Bounds-checked little-endian writer / reader over a fixed buffer.
 class Writer {

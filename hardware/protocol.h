@@ -89,6 +89,9 @@ struct JointTargets {
   static constexpr std::uint32_t kSafetyForce = 1u << 5;    // the safety guard held the arm
   static constexpr std::uint32_t kStopped = 1u << 6;        // clean stop (sensor data lost)
   static constexpr std::uint32_t kNoStep = 1u << 7;         // no control step this state: repeat
+  // with kNoStep: the step was due but its capsule sample had not come (a lock-step arm side
+  // sends the sample and the state again rather than take the old targets)
+  static constexpr std::uint32_t kSensorStale = 1u << 8;
   std::uint32_t joint_count = 0;  // <= kMaxJoints
   std::uint32_t reply_to = 0;     // sequence number of the JointState this answers
   std::int32_t status = 0;        // controller::ControlStatus code

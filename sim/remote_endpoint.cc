@@ -3,6 +3,7 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -20,11 +21,17 @@ using hardware::Packet;
 namespace {
 
 std::unique_ptr<hardware::PacketPort> BindPort(const std::string& host, int port, const char* name,
-                                               hardware::EventLog* events, int* bound) {
+                                               const hardware::FaultSpec& faults, hardware::EventLog* events,
+                                               int* bound) {
   std::string error;
   std::unique_ptr<hardware::UdpChannel> channel = hardware::UdpChannel::Bind(host, port, &error);
   if (!channel) throw std::runtime_error(std::string("--") + name + "-port: " + error);
   *bound = channel->local_port();
+  const bool faulty = faults.drop > 0 || faults.duplicate > 0 || faults.reorder > 0 || faults.corrupt > 0 ||
+                      faults.silent_count > 0;
+  if (faulty)
+    return std::make_unique<hardware::PacketPort>(
+        std::make_unique<hardware::FaultInjectingChannel>(std::move(channel), faults), name, events);
   return std::make_unique<hardware::PacketPort>(std::move(channel), name, events);
 }
 
@@ -42,12 +49,17 @@ void SleepUntil(double wall) {
 RemoteEndpoint::RemoteEndpoint(const RemoteEndpointOptions& options, int dof,
                                hardware::EventLog* events)
     : options_(options), dof_(dof), events_(events) {
+  if (options.lock_step && !(options.resend_interval > 0 && options.resend_interval <= 0.25 * options.timeout)) {
+    throw std::runtime_error("--resend " + std::to_string(options.resend_interval) +
+                             ": expected > 0 and at most a quarter of --timeout (" + std::to_string(options.timeout) +
+                             " s), so that a lost packet is sent again in time");
+  }
   if (dof < 1 || dof > hardware::kMaxJoints) {
     throw std::runtime_error("arm: the protocol carries 1.." + std::to_string(hardware::kMaxJoints) +
                              " joints, this arm has " + std::to_string(dof));
   }
-  robot_ = BindPort(options.host, options.robot_port, "robot", events, &robot_port_);
-  sensor_ = BindPort(options.host, options.sensor_port, "sensor", events, &sensor_port_);
+  robot_ = BindPort(options.host, options.robot_port, "robot", options.robot_faults, events, &robot_port_);
+  sensor_ = BindPort(options.host, options.sensor_port, "sensor", options.sensor_faults, events, &sensor_port_);
 }
 
 RemoteEndpoint::~RemoteEndpoint() {
@@ -139,11 +151,31 @@ const controller::ControlOutput& RemoteEndpoint::Tick(const controller::CapsuleM
   bool answered = false;
   Packet p;
   if (options_.lock_step) {
+    // this tick's state and its copies: a lost state, answer or sample is made good by sending the
+    // tick's sample and state again every resend_interval (the controller answers a copy of a
+    // stepped tick with that step's targets, kNoStep, and steps a copy it had no sample for)
     const double deadline = sent + options_.timeout;
-    while (robot_->Receive(&p, deadline - MonotonicSeconds())) {
+    std::vector<std::uint32_t> copies = {state_seq_};
+    double next_resend = sent + options_.resend_interval;
+    for (;;) {
+      const double now = MonotonicSeconds();
+      if (now >= deadline) break;
+      if (now >= next_resend) {
+        sensor_->Send(&sample);
+        robot_->Send(&state);
+        copies.push_back(state.header.sequence);
+        ++stats_.resends;
+        next_resend = now + options_.resend_interval;
+        continue;
+      }
+      if (!robot_->Receive(&p, std::min(deadline, next_resend) - now)) continue;
       if (p.header.type != MessageType::kJointTargets) continue;
-      if (p.targets.reply_to != state_seq_) {
+      if (std::find(copies.begin(), copies.end(), p.targets.reply_to) == copies.end()) {
         ++stats_.stale_answers;  // a late answer to an earlier tick
+        continue;
+      }
+      if (p.targets.flags & hardware::JointTargets::kSensorStale) {
+        next_resend = MonotonicSeconds();  // the sample was lost: both again, now
         continue;
       }
       if (TakeTargets(p)) {

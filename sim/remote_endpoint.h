@@ -10,7 +10,12 @@
 //
 //   lock-step: the tick waits for the targets that answer this tick's joint state, so the run
 //              is deterministic and, with the same code path and doubles sent as raw bytes,
-//              bit-identical to the in-process run;
+//              bit-identical to the in-process run; while it waits it sends the tick's sample
+//              and state again every resend_interval, so that a lost state, answer or sample
+//              costs a re-send, not the session (the controller answers a copy of a tick it
+//              stepped with that step's targets). Rule: resend_interval at most a quarter of
+//              timeout (checked here) and of capsim-control's --robot-timeout (docs/hardware.md);
+//              the defaults 0.05 s and 1 s give 20 chances;
 //   real-time: ticks are paced to the wall clock (never faster than real time) and use the
 //              newest targets received so far (typically the previous tick's: one period of
 //              latency, as on the real arm).
@@ -24,6 +29,7 @@
 #include <vector>
 
 #include "hardware/event_log.h"
+#include "hardware/fault_injecting_channel.h"
 #include "hardware/packet_port.h"
 #include "sim/closed_loop.h"
 
@@ -35,7 +41,10 @@ struct RemoteEndpointOptions {
   int sensor_port = 0;
   bool lock_step = true;
   double timeout = 1.0;            // s (wall): the watchdog
+  double resend_interval = 0.05;   // s (wall), lock-step: the tick's sample and state again
   double connect_timeout = 30;     // s (wall): waiting for capsim-control's hellos
+  // Faults injected into what this side sends (tests of the link's recovery; none by default).
+  hardware::FaultSpec robot_faults, sensor_faults;
 };
 
 struct RemoteStats {
@@ -43,12 +52,14 @@ struct RemoteStats {
   std::uint64_t answered = 0;        // ticks with targets from the controller
   std::uint64_t watchdog_ticks = 0;  // ticks holding on the watchdog
   std::uint64_t stale_answers = 0;   // targets answering an older tick (lock-step: dropped)
+  std::uint64_t resends = 0;         // lock-step: a tick's sample and state sent again
   std::vector<double> round_trip_s;  // lock-step: state sent -> its targets received, wall
 };
 
 class RemoteEndpoint : public ControllerEndpoint {
  public:
-  // Binds both ports; throws std::runtime_error naming the port if it cannot. dof: joints.
+  // Binds both ports; throws std::runtime_error naming the port if it cannot, or naming --resend
+  // if it breaks the rule above. dof: joints.
   RemoteEndpoint(const RemoteEndpointOptions& options, int dof, hardware::EventLog* events);
   ~RemoteEndpoint() override;  // tells the controller the session ended (bye on both ports)
 

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "hardware/control_server.h"
+#include "hardware/fault_injecting_channel.h"
 #include "hardware/links.h"
 #include "hardware/message_convert.h"
 #include "hardware/udp_channel.h"
@@ -47,7 +48,7 @@ struct Controller {
   std::thread thread;
   hardware::ServerExit exit = hardware::ServerExit::kNoStart;
 
-  Controller(const Rig& s, int robot_port, int sensor_port) {
+  Controller(const Rig& s, int robot_port, int sensor_port, const hardware::FaultSpec& robot_faults = {}) {
     node = MakeSceneControlNode(s.scene, s.chain);
     hardware::SafetyLimits limits;
     limits.dt = node->dt();
@@ -58,7 +59,10 @@ struct Controller {
     magnets.capsule = s.scene.capsule.magnet;
     guard = std::make_unique<hardware::SafetyGuard>(s.chain, magnets, s.scene.control.params.model, limits);
     std::string error;
-    robot = hardware::UdpRobotLink::Connect("127.0.0.1", robot_port, &events, &error);
+    robot = std::make_unique<hardware::UdpRobotLink>(
+        std::make_unique<hardware::FaultInjectingChannel>(hardware::UdpChannel::Connect("127.0.0.1", robot_port, &error),
+                                                          robot_faults),
+        &events);
     sensor = hardware::UdpSensorLink::Connect("127.0.0.1", sensor_port, &events, &error);
     hardware::ControlServerOptions o;
     o.robot_timeout = 2.0;
@@ -101,6 +105,45 @@ TEST(RemoteEndpoint, LockStepAnswersEqualTheInProcessNodeBitForBit) {
   EXPECT_EQ(events.count(EventKind::kWatchdog), 0u);
 }
 
+// Lock-step with a tenth of every datagram lost, both ways (joint states, capsule samples, joint
+// targets, hellos; seeded, so the same ones each run): each loss costs a re-send, not the session,
+// and the answers still equal the in-process node's bit for bit (a re-sent state of a tick the
+// controller stepped gets that step's targets again, never a second step).
+TEST(RemoteEndpoint, LockStepRecoversFromLostPacketsBitIdentical) {
+  Rig s;
+  hardware::EventLog events;
+  RemoteEndpointOptions o;
+  o.timeout = 2.0;
+  o.resend_interval = 0.01;
+  o.robot_faults.drop = 0.1, o.robot_faults.seed = 3;
+  o.sensor_faults.drop = 0.1, o.sensor_faults.seed = 4;
+  auto endpoint = std::make_unique<RemoteEndpoint>(o, s.chain.dof(), &events);
+  hardware::FaultSpec controller_faults;
+  controller_faults.drop = 0.1, controller_faults.seed = 5;
+  Controller c(s, endpoint->robot_port(), endpoint->sensor_port(), controller_faults);
+  auto reference = MakeSceneControlNode(s.scene, s.chain);
+  Eigen::VectorXd q = s.scene.arm.q0;
+  const int ticks = 200;
+  for (int k = 0; k < ticks; ++k) {
+    const controller::CapsuleMessage m = Rig::Sample(k);
+    const controller::ControlOutput& remote = endpoint->Tick(m, q);
+    const controller::ControlOutput& local = reference->Step(m, q);
+    ASSERT_EQ(remote.q_cmd.size(), local.q_cmd.size()) << k;
+    ASSERT_EQ(0, std::memcmp(remote.q_cmd.data(), local.q_cmd.data(), 8 * local.q_cmd.size())) << k;
+    ASSERT_EQ(remote.status, local.status) << k;
+    ASSERT_EQ(0, std::memcmp(remote.pose.p.data(), local.pose.p.data(), 24)) << k;
+    q = local.q_cmd;
+  }
+  EXPECT_EQ(endpoint->stats().answered, static_cast<std::uint64_t>(ticks));
+  EXPECT_EQ(endpoint->stats().watchdog_ticks, 0u);
+  // about 10 % of states, 10 % of samples and 10 % of answers were lost: some 50 re-sends
+  EXPECT_GT(endpoint->stats().resends, 20u);
+  EXPECT_EQ(c.server->stats().steps, static_cast<std::uint64_t>(ticks));  // one step per tick
+  endpoint.reset();  // bye (it may be lost too: the controller then stops on its robot timeout)
+  c.thread.join();
+  EXPECT_TRUE(c.exit == hardware::ServerExit::kBye || c.exit == hardware::ServerExit::kRobotSilent);
+}
+
 // A controller that says hello and then answers only when told to.
 struct ManualController {
   std::unique_ptr<hardware::PacketPort> robot, sensor;
@@ -138,6 +181,7 @@ TEST(RemoteEndpoint, SilentControllerTripsTheWatchdogAndAnswersResume) {
   hardware::EventLog events;
   RemoteEndpointOptions o;
   o.timeout = 0.1;
+  o.resend_interval = 0.02;
   RemoteEndpoint endpoint(o, s.chain.dof(), &events);
   ManualController c(endpoint.robot_port(), endpoint.sensor_port());
   const Eigen::VectorXd q0 = s.scene.arm.q0;

@@ -163,6 +163,9 @@ CommandRegistration registration([](CLI::App& app) {
                   "lock-step: s between re-sends of a tick's sample and state while its targets have not come "
                   "(default 0.05; at most a quarter of --timeout and of capsim-control's --robot-timeout)")
       ->check(cli_checks::Positive());
+  cmd->add_option("--stall", args->remote.stall_timeout,
+                  "real time: s without fresh targets after which the arm holds for the rest of the session (default 0.25)")
+      ->check(cli_checks::Positive());
   cmd->add_option("--connect-timeout", args->remote.connect_timeout,
                   "s to wait for capsim-control's hello")
       ->check(cli_checks::Positive());

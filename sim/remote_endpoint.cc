@@ -49,6 +49,8 @@ void SleepUntil(double wall) {
 RemoteEndpoint::RemoteEndpoint(const RemoteEndpointOptions& options, int dof,
                                hardware::EventLog* events)
     : options_(options), dof_(dof), events_(events) {
+  if (!(options.stall_timeout > 0))
+    throw std::runtime_error("--stall " + std::to_string(options.stall_timeout) + ": expected > 0");
   if (options.lock_step && !(options.resend_interval > 0 && options.resend_interval <= 0.25 * options.timeout)) {
     throw std::runtime_error("--resend " + std::to_string(options.resend_interval) +
                              ": expected > 0 and at most a quarter of --timeout (" + std::to_string(options.timeout) +
@@ -117,7 +119,8 @@ void RemoteEndpoint::Hold(const Eigen::VectorXd& q_meas, double t, const char* w
   out_ = controller::ControlOutput{};
   out_.q_cmd = q_hold_;
   out_.status = controller::ControlStatus::kInvalidInput;
-  out_.message = "watchdog: no joint targets from capsim-control within --timeout: holding";
+  out_.message = stalled_ ? "watchdog: capsim-control stalled (real time): holding until the session ends"
+                          : "watchdog: no joint targets from capsim-control within --timeout: holding";
   out_.pose.p.setConstant(std::nan(""));
   out_.wrench.force.setConstant(std::nan(""));
 }
@@ -194,7 +197,18 @@ const controller::ControlOutput& RemoteEndpoint::Tick(const controller::CapsuleM
       }
       TakeTargets(p);
     }
-    answered = has_targets_ && MonotonicSeconds() - newest_arrival_ <= options_.timeout;
+    // a controller that stalled (its newest targets older than stall_timeout) has stale state:
+    // the arm holds for the rest of the session rather than resume on what it sends later
+    answered = !stalled_ && has_targets_ && MonotonicSeconds() - newest_arrival_ <= options_.stall_timeout;
+    if (has_targets_ && !answered && !stalled_) {
+      stalled_ = true;
+      char why[160];
+      std::snprintf(why, sizeof why,
+                    "watchdog: no joint targets within --stall %.3g s (real time): holding until the session ends",
+                    options_.stall_timeout);
+      Hold(q_meas, t, why);
+      return out_;
+    }
     if (!has_targets_ && !holding_) {
       // start-up: the first answer cannot be there yet; hold without calling it a fault
       has_estimate_ = false;

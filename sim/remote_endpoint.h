@@ -19,9 +19,13 @@
 //   real-time: ticks are paced to the wall clock (never faster than real time) and use the
 //              newest targets received so far (typically the previous tick's: one period of
 //              latency, as on the real arm).
-// Watchdog (the arm side's): no answer within `timeout` (lock-step: for this tick; real-time:
-// since the newest targets) holds the arm where it is, with status invalid-input (so the closed
-// loop stops after control.failure_time), until targets arrive again. Events (watchdog, resumed,
+// Watchdog (the arm side's): lock-step, no answer within `timeout` for this tick holds the arm
+// where it is, with status invalid-input (so the closed loop stops after control.failure_time),
+// until targets arrive again (the physics waited: nothing is stale). Real-time, targets older than
+// `stall_timeout` mean the controller stalled while the capsule moved on: the arm holds where it
+// is for the rest of the session (the closed loop then stops after failure_time), never resuming
+// on what a controller with stale state sends later; shorter stalls are ridden through on the
+// last targets. Events (watchdog, resumed,
 // link drops and sequence gaps) go to the EventLog.
 #include <cstdint>
 #include <memory>
@@ -42,6 +46,7 @@ struct RemoteEndpointOptions {
   bool lock_step = true;
   double timeout = 1.0;            // s (wall): the watchdog
   double resend_interval = 0.05;   // s (wall), lock-step: the tick's sample and state again
+  double stall_timeout = 0.25;     // s (wall), real-time: targets older than this: hold to the end
   double connect_timeout = 30;     // s (wall): waiting for capsim-control's hellos
   // Faults injected into what this side sends (tests of the link's recovery; none by default).
   hardware::FaultSpec robot_faults, sensor_faults;
@@ -88,6 +93,7 @@ class RemoteEndpoint : public ControllerEndpoint {
   int robot_port_ = 0, sensor_port_ = 0;
   bool connected_ = false;
   bool holding_ = false, has_targets_ = false;
+  bool stalled_ = false;  // real-time: held for the rest of the session
   Eigen::VectorXd q_hold_;
   std::uint32_t state_seq_ = 0;   // sequence number of the last joint state sent
   std::uint32_t newest_reply_ = 0;

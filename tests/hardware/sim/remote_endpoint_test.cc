@@ -236,5 +236,44 @@ TEST(RemoteEndpoint, RealTimeModeUsesTheNewestTargetsAndPacesToTheClock) {
   c.thread.join();
 }
 
+// Real time: a controller that pauses (as SIGSTOP would) for longer than --stall while the ticks
+// go on: the arm holds from the tick the stall is seen, and keeps holding when the controller's
+// answers come again (its state is stale: the capsule moved on meanwhile) until the session ends;
+// the closed loop then stops on the held status after control.failure_time.
+TEST(RemoteEndpoint, RealTimeStallHoldsForTheRestOfTheSession) {
+  Rig s;
+  hardware::EventLog events;
+  RemoteEndpointOptions o;
+  o.lock_step = false;
+  o.stall_timeout = 0.05;
+  RemoteEndpoint endpoint(o, s.chain.dof(), &events);
+  ManualController c(endpoint.robot_port(), endpoint.sensor_port());
+  const Eigen::VectorXd q0 = s.scene.arm.q0;
+  Eigen::VectorXd q_cmd = q0;
+  q_cmd[0] += 0.001;
+  // answers on time for the first ticks
+  std::thread answer;
+  int k = 0;
+  for (; k < 5; ++k) {
+    c.AnswerIn(0, Rig::Sample(k).time(), q_cmd, &answer);
+    endpoint.Tick(Rig::Sample(k), q0);
+    answer.join();
+  }
+  // the controller pauses for 12 ticks (120 ms > the 50 ms stall limit)
+  int held = 0;
+  for (; k < 17; ++k) held += endpoint.Tick(Rig::Sample(k), q0).status == controller::ControlStatus::kInvalidInput;
+  EXPECT_GE(held, 6);  // from the tick the newest targets were 50 ms old
+  // it answers again: the arm stays held
+  for (; k < 27; ++k) {
+    c.AnswerIn(0, Rig::Sample(k).time(), q_cmd, &answer);
+    const controller::ControlOutput& out = endpoint.Tick(Rig::Sample(k), q0);
+    answer.join();
+    EXPECT_EQ(out.status, controller::ControlStatus::kInvalidInput) << k;
+    EXPECT_EQ(out.q_cmd, q0) << k;
+  }
+  EXPECT_EQ(events.count(EventKind::kWatchdog), 1u);
+  EXPECT_EQ(events.count(EventKind::kResumed), 0u);
+}
+
 }  // namespace
 }  // namespace capsim::sim

@@ -19,9 +19,13 @@ add_compile_options(-Wall -Wextra -ffp-contract=off)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(CapsimHelpers)
+include(CapsimLibFuzzer)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
+if(CAPSIM_WITH_TESTS)
+  enable_testing()  # before the folders: some register tests of their own (libFuzzer targets)
+endif()
 add_subdirectory(common)    # the one input-error type (header only)
 add_subdirectory(magnetics)
 add_subdirectory(controller)
@@ -42,9 +46,6 @@ if(CAPSIM_WITH_SIM)
   add_subdirectory(app)     # the capsim command line
 endif()
 
-if(CAPSIM_WITH_TESTS)
-  enable_testing()
-endif()
 if(CAPSIM_WITH_SIM)
   add_subdirectory(python)  # the Python module capsim (pybind11), its pytest suite
 endif()

@@ -11,6 +11,7 @@
 #include "controller/kinematic_chain.h"
 #include "magnetics/wrench.h"
 #include "app/command_registry.h"
+#include "scene/pair_friction.h"
 #include "app/scene_options.h"
 #include "scene/scene_chain.h"
 #include "sim/scene_validation.h"
@@ -105,6 +106,13 @@ std::string Summarize(const sim::Scene& scene) {
   o << "floor      " << BoxLine(scene.floor) << "\n";
   o << "barriers   " << scene.barriers.size() << "\n";
   for (const sim::BarrierSpec& b : scene.barriers) o << "           " << BoxLine(b) << "\n";
+  // every pair's friction coefficient: contacts: entries, else the smaller of the two
+  o << "friction   per pair (a pair not in contacts: takes the smaller of its two bodies' coefficients)\n";
+  for (const sim::PairFriction& p : sim::FrictionTable(scene)) {
+    o << "           " << p.a << " - " << p.b << ": " << Fmt("%.3g", p.friction)
+      << (p.listed ? " (contacts:)" : "") << "\n";
+  }
+  for (const std::string& line : sim::UnusedFrictions(scene)) o << "           note: " << line << "\n";
   o << "physics    dt " << Fmt("%.4g", scene.physics.dt * 1e3) << " ms, gravity "
     << Vec(scene.physics.gravity) << " m/s^2, solver iterations " << scene.physics.solver_iterations
     << "\n";

@@ -49,6 +49,7 @@ void Sweep(const SweepArgs& args) {
   if (args.scene.empty()) throw UsageError("sweep: expected SCENE (or `sweep merge`, `sweep plot`)");
   if (args.out.empty()) throw UsageError("sweep: --out DIR is required");
   const sim::SweepPlan plan = sim::MakeSweepPlan(args.scene, args.sets, args.trials, args.shard);
+  for (const std::string& note : plan.notes) std::fprintf(stderr, "capsim sweep: note: %s\n", note.c_str());
   sim::SweepOptions options;
   options.out_dir = args.out;
   options.exe = SelfExe();

@@ -33,8 +33,9 @@ function(capsim_add_libfuzzer)
     set(obj ${CMAKE_CURRENT_BINARY_DIR}/${F_NAME}_objects/${obj}.o)
     add_custom_command(OUTPUT ${obj}
       COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/${F_NAME}_objects
-      COMMAND ${CAPSIM_CLANGXX} ${flags} -c ${src} -o ${obj}
+      COMMAND ${CAPSIM_CLANGXX} ${flags} -MD -MF ${obj}.d -c ${src} -o ${obj}
       DEPENDS ${src}
+      DEPFILE ${obj}.d
       COMMENT "libFuzzer ${F_NAME}: ${rel}"
       VERBATIM COMMAND_EXPAND_LISTS)
     list(APPEND objects ${obj})
@@ -46,5 +47,6 @@ function(capsim_add_libfuzzer)
     COMMENT "Linking the libFuzzer target ${F_NAME}"
     VERBATIM COMMAND_EXPAND_LISTS)
   add_custom_target(${F_NAME} ALL DEPENDS ${fuzzer})
-  add_test(NAME ${F_TEST} COMMAND ${fuzzer} ${F_ARGS})
+  # a finding's reproducer goes next to the fuzzer, not into the working directory
+  add_test(NAME ${F_TEST} COMMAND ${fuzzer} ${F_ARGS} -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/${F_NAME}_)
 endfunction()

@@ -228,6 +228,15 @@ struct LocalizationSpec {
   SensorsSpec sensors;              // mode sensors
 };
 
+// The friction coefficient of one pair of bodies (scene/scene_section_contacts.cc): "capsule",
+// "tether", the floor's or a barrier's name. A pair not listed takes the smaller of the two
+// bodies' coefficients (scene/pair_friction.h).
+struct PairFrictionSpec {
+  std::string a, b;                 // the bodies; at least one is the capsule or the tether
+  double friction = 0;              // Coulomb coefficient of their contacts
+  std::string where;                // "FILE:LINE:COL: contacts[i]" for messages
+};
+
 // Regression bounds on summary values (scene/scene_section_expect.cc).
 struct ExpectBound {
   std::string key;                  // a summary key, e.g. lateral_deviation_mean_mm
@@ -258,6 +267,7 @@ struct Scene {
   // Static ground box; default: 2 m x 2 m x 0.1 m with its top face at z = 0.
   BarrierSpec floor = DefaultFloor();
   std::vector<BarrierSpec> barriers;  // static bodies of any shape
+  std::vector<PairFrictionSpec> contacts;  // friction of listed pairs (others: the smaller)
   PhysicsSpec physics;
   MagneticsSpec magnetics;
   RunSpec run;

@@ -32,12 +32,20 @@ const std::vector<SceneKeyDoc>& SceneKeyDocs() {
       {"arm.urdf", "-",
        "Path (a string) of the arm's URDF file, relative to the scene's folder: six revolute joints up to an `epm` link, every mesh it names present.",
        "required"},
+      // contacts
+      {"contacts", "-",
+       "List of pairs of bodies with their own friction coefficient, each {between: [body, body], friction}; a pair not listed takes the smaller of its two bodies' coefficients. "
+       "`capsim check` prints every pair's coefficient and names a body coefficient that no pair uses (a --set or sweep of it cannot change the run; `capsim sweep` says so before its runs). "
+       "Only with physics.contact: soft.",
+       "none"},
+      {"contacts[].between", "-", "The pair: two of capsule, tether, the floor's name and the barriers' names, at least one the capsule or the tether ([tether, tether]: the tether on itself); each pair at most once.", "required"},
+      {"contacts[].friction", "1", "Coulomb friction coefficient of the pair's contacts, 0..10.", "required"},
       // barriers
       {"barriers", "-",
        "List of static bodies of any shape (plates, posts, lumens), each {name, shape, pose, its shape's keys, friction}. "
        "The tether and the capsule touch them through the soft contacts, the arm and the EPM through Bullet's collision world.",
        "none"},
-      {"barriers[].friction", "1", "Coulomb friction coefficient of the barrier; a contact uses the smaller of the two bodies' coefficients."},
+      {"barriers[].friction", "1", "Coulomb friction coefficient of the barrier; a contact uses the smaller of the two bodies' coefficients unless `contacts:` lists the pair (`capsim check` prints every pair's)."},
       {"barriers[].length", "m", "Cylinder: length along the barrier's own z (its axis).", "required"},
       {"barriers[].mesh", "-",
        "Hull or mesh: a mesh file (OBJ, STL, PLY, ... read with assimp) relative to the scene's folder. A mesh barrier's triangles are "
@@ -61,7 +69,7 @@ const std::vector<SceneKeyDoc>& SceneKeyDocs() {
       {"capsule.end_radius", "m",
        "Rounding radius of the shell's ends, at most capsule.radius: equal to it gives hemispherical ends (a pill), smaller a flat-ended cylinder with rounded rims.",
        "capsule.radius (hemispherical ends)"},
-      {"capsule.friction", "1", "Coulomb friction coefficient of the shell against the floor and barriers (a contact uses the smaller of the two coefficients)."},
+      {"capsule.friction", "1", "Coulomb friction coefficient of the shell against the floor and barriers (a contact uses the smaller of the two coefficients unless `contacts:` lists the pair)."},
       {"capsule.inertia", "kg m^2",
        "Principal moments of inertia about the centre of mass along the axes of C, each at most the sum of the other two; [0, 0, 0]: those of a solid capsule of capsule.mass."},
       {"capsule.initial", "m, rad",
@@ -161,7 +169,7 @@ const std::vector<SceneKeyDoc>& SceneKeyDocs() {
       {"expect.<summary key>.min", "as the key", "Smallest value the summary key may take; at most the max when both are given.", "none"},
       // floor
       {"floor", "-", "The static ground box (a 2 m x 2 m x 0.1 m box with its top face at z = 0 by default)."},
-      {"floor.friction", "1", "Coulomb friction coefficient of the floor (a contact uses the smaller of the two coefficients)."},
+      {"floor.friction", "1", "Coulomb friction coefficient of the floor (a contact uses the smaller of the two coefficients unless `contacts:` lists the pair)."},
       {"floor.name", "-", "Name of the floor in logs and renders; unique among the floor and the barriers."},
       {"floor.pose", "m, rad", "Pose of the floor box's centre in W."},
       {"floor.size", "m", "Full extents of the floor box along its own x, y and z axes."},
@@ -275,7 +283,7 @@ const std::vector<SceneKeyDoc>& SceneKeyDocs() {
        "Normal and tangential stiffness of the soft contacts per metre of tether (physics.contact: soft; unused with bullet)."},
       {"tether.damping", "N m^2 s", "Bending and torsion damping per unit length: each joint gets c = damping / link length."},
       {"tether.diameter", "m", "Outer diameter of the tether."},
-      {"tether.friction", "1", "Coulomb friction coefficient of the tether against the floor and barriers (a contact uses the smaller of the two coefficients)."},
+      {"tether.friction", "1", "Coulomb friction coefficient of the tether against the floor and barriers (a contact uses the smaller of the two coefficients unless `contacts:` lists the pair)."},
       {"tether.length", "m",
        "Length of the tether from the root to the capsule; at least the initial distance from tether.anchor to the capsule's rear end (it is inextensible)."},
       {"tether.links", "-", "Number of rigid links, the capsule excluded; each is tether.length / links long."},
@@ -317,6 +325,8 @@ const std::map<std::string, std::string>& SceneKeyTypes() {
   static const std::map<std::string, std::string> types = {
       {"arm.joint_limits", "list of [lower, upper]"},
       {"barriers", "list of barriers"},
+      {"contacts", "list of {between, friction}"},
+      {"contacts[].between", "[body, body]"},
       {"barriers[].points", "list of [x, y, z]"},
       {"control.max_joint_speed", "list of numbers"},
       {"control.posture.q_des", "list of numbers"},

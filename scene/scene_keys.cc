@@ -11,12 +11,13 @@ namespace capsim::sim {
 namespace {
 
 // Overrides of sine.yaml that take the loader into the branches the shipped scenes do not: a
-// polyline path, the field-map localization, a custom camera.
+// polyline path, the field-map localization, a custom camera, a pair's friction.
 const std::vector<std::vector<std::string>>& BranchOverrides() {
   static const std::vector<std::vector<std::string>> o = {
       {"trajectory={type: polyline, waypoints: [[0.0, 0.0], [0.05, 0.0], [0.05, 0.05]], speed: 0.005}"},
       {"localization.mode=sensors", "localization.sensors.method=field-map"},
       {"render.camera={position: [0.5, 0.5, 0.5], target: [0, 0, 0]}"},
+      {"contacts=[{between: [capsule, plate], friction: 0.45}]"},
   };
   return o;
 }

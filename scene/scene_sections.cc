@@ -12,6 +12,7 @@ const std::vector<SceneSection>& SceneSections() {
       {"floor", ParseFloorSection},
       {"barriers", ParseBarriersSection},
       {"physics", ParsePhysicsSection},
+      {"contacts", ParseContactsSection},  // after the bodies and physics: names them, needs soft
       {"magnetics", ParseMagneticsSection},
       {"run", ParseRunSection},
       {"script", ParseScriptSection},

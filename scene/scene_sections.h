@@ -35,6 +35,7 @@ void ParseTetherSection(const scene_yaml::SourceInfo& src, const YAML::Node& nod
 void ParseFloorSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene);
 void ParseBarriersSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene);
 void ParsePhysicsSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene);
+void ParseContactsSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene);
 void ParseMagneticsSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene);
 void ParseRunSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene);
 void ParseScriptSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, Scene* scene);

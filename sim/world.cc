@@ -21,6 +21,7 @@
 #include <bullet/BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 
 #include "tether/bullet_convert.h"
+#include "scene/pair_friction.h"
 #include "scene/scene_error.h"
 #include "scene/scene_yaml.h"
 #include "sim/barrier_shape.h"
@@ -169,6 +170,8 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
     tether::ContactObstacle o;
     o.object = std::shared_ptr<const btCollisionObject>(std::shared_ptr<void>(), obj.get());  // the world's
     o.friction = spec.friction;
+    for (const PairFriction& p : {FrictionOfPair(scene, "tether", spec.name), FrictionOfPair(scene, "capsule", spec.name)})
+      if (p.listed) o.pair_friction[p.a == "tether" ? 0 : 1] = p.friction;
     if (spec.shape == BarrierSpec::Shape::kBox) {
       tether::ContactBox c;
       c.X_WB = X;
@@ -222,6 +225,8 @@ World::World(const Scene& scene, const ArmModel* arm, const WorldOptions& option
   static_assert(PhysicsSpec::kMaxFrictionPasses == tether::SoftContacts::kMaxPasses);
   to.friction_passes = scene.physics.friction_passes;
   to.self_contacts = scene.tether.self_contact;
+  if (const PairFriction p = FrictionOfPair(scene, "tether", "tether"); p.listed) to.tether_tether_friction = p.friction;
+  if (const PairFriction p = FrictionOfPair(scene, "tether", "capsule"); p.listed) to.tether_capsule_friction = p.friction;
   to.tether_contact_stiffness = scene.tether.contact_stiffness;
   to.tether_contact_damping = scene.tether.contact_damping;
   to.capsule_contact_stiffness = scene.capsule.contact_stiffness;

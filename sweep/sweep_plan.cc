@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "scene/pair_friction.h"
 #include "scene/scene.h"
 #include "scene/scene_loader.h"
 #include "sim/scene_validation.h"
@@ -188,12 +189,30 @@ SweepPlan MakeSweepPlan(const std::string& scene_path, const std::vector<std::st
   Scene first = LoadScene(scene_path, base);
   ValidateRunnable(first);
   plan.base_seed = first.run.seed;
+  // a swept friction coefficient that no pair uses (masked by the other body's smaller one or a
+  // contacts: entry) gives runs identical to each other: said before any run
+  std::vector<std::vector<std::string>> masked(plan.axes.size());
+  auto note_masked = [&](const Scene& scene, size_t a, size_t v) {
+    for (const std::string& line : UnusedFrictions(scene))
+      if (line.rfind(plan.axes[a].key + " ", 0) == 0) masked[a].push_back(plan.axes[a].values[v]);
+  };
+  for (size_t a = 0; a < plan.axes.size(); ++a) note_masked(first, a, 0);
   for (size_t a = 0; a < plan.axes.size(); ++a) {
     for (size_t v = 1; v < plan.axes[a].values.size(); ++v) {
       std::vector<std::string> o = base;
       o[a] = plan.axes[a].key + "=" + plan.axes[a].values[v];
-      ValidateRunnable(LoadScene(scene_path, o));
+      const Scene scene = LoadScene(scene_path, o);
+      ValidateRunnable(scene);
+      note_masked(scene, a, v);
     }
+  }
+  for (size_t a = 0; a < plan.axes.size(); ++a) {
+    if (masked[a].empty()) continue;
+    std::string values;
+    for (const std::string& v : masked[a]) values += (values.empty() ? "" : ", ") + v;
+    plan.notes.push_back("--set " + plan.axes[a].key + ": " + values +
+                         " change no contact (each pair takes the other body's smaller coefficient or a contacts: "
+                         "entry; capsim check lists the pairs): those runs differ in nothing but that value");
   }
   std::uint64_t h = 1469598103934665603ull;
   h = Fnv(h, text);

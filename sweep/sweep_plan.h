@@ -41,6 +41,7 @@ struct SweepPlan {
   std::uint64_t base_seed = 0;
   int shard_index = 0, shard_count = 1;
   std::string identity;  // 16 hex digits
+  std::vector<std::string> notes;  // said before any run (e.g. a swept friction no pair uses)
   int TotalRuns() const;
   SweepRun Run(int index) const;
   std::vector<int> ShardRuns() const;  // indices of this shard's runs, ascending

@@ -218,6 +218,11 @@ void SoftContacts::SetCollisionWorld(btCollisionWorld* world) {
   if (chain_) chain_->AddToWorld(world, kGroupStatic | kGroupArm);
 }
 
+void SoftContacts::SetSelfPairFriction(double tether_tether, double tether_capsule) {
+  self_pair_friction_[0][0] = tether_tether;
+  self_pair_friction_[0][1] = self_pair_friction_[1][0] = tether_capsule;
+}
+
 void SoftContacts::SetChainBodies(std::vector<ChainBody> bodies, bool self_contacts) {
   if (bodies.size() != shapes_.size()) throw std::invalid_argument("SoftContacts: one chain body per shape expected");
   for (std::size_t i = 0; i < bodies.size(); ++i)
@@ -482,7 +487,8 @@ void SoftContacts::Begin(const btMultiBody& body, double h,
         a.delta = a.speculative ? 0.0 : -d.distance;
         a.k = d.scale * shape.stiffness;
         a.c = d.scale * shape.damping;
-        a.mu = std::min(shape.friction, obstacle.friction);
+        const double pair = obstacle.pair_friction[static_cast<std::size_t>(shape.body)];
+        a.mu = std::isnan(pair) ? std::min(shape.friction, obstacle.friction) : pair;
         Activate(&a, &bristle, v_p_free);
       }
     }
@@ -565,7 +571,8 @@ void SoftContacts::AddSelfContacts(const btMultiBody& body, double h,
     a.delta = a.speculative ? 0.0 : -p.distance;
     a.k = A.stiffness;
     a.c = A.damping;
-    a.mu = std::min(A.friction, B.friction);
+    const double pair = self_pair_friction_[A.body][B.body];
+    a.mu = std::isnan(pair) ? std::min(A.friction, B.friction) : pair;
     Activate(&a, &bristle, v_p_free);
   }
   // pairs touching at the last step and not now start afresh when they meet again

@@ -76,6 +76,8 @@
 // A resting tether sinks by its weight per length / stiffness (0.49 N/m / 1e5 N/m^2 = 5 um at the
 // defaults) and does not creep while it sticks (the bristle holds it).
 #include <limits>
+#include <array>
+#include <limits>
 #include <memory>
 #include <cstdint>
 #include <optional>
@@ -112,6 +114,10 @@ struct ContactCylinder {
 struct ContactObstacle {
   std::shared_ptr<const btCollisionObject> object;
   double friction = 0.3;
+  // the coefficient of its contacts with the tether ([0]) and with the capsule ([1]); NaN: the
+  // smaller of the two bodies' (a scene's contacts: list sets them, scene/pair_friction.h)
+  std::array<double, 2> pair_friction = {std::numeric_limits<double>::quiet_NaN(),
+                                         std::numeric_limits<double>::quiet_NaN()};
   std::optional<ContactBox> box;
   std::optional<ContactCylinder> cylinder;
   // a triangle mesh: each triangle's normal in W (its counter-clockwise winding), which makes it
@@ -135,6 +141,7 @@ struct ContactShape {
   double stiffness = 0;    // k per contact point, N/m (normal and tangential)
   double damping = 0;      // c per contact point, N s/m
   double friction = 0.3;   // Coulomb coefficient of the body
+  int body = 0;            // 0 the tether, 1 the capsule: the index into the pair coefficients
   // true: the contact force acts at the deepest point of the sphere's surface, so friction can
   // roll the body (the capsule). false: on the sphere's centre (the tether axis): friction slides
   // the tether but exerts no moment about its axis. A 6 mm tether dragged sideways at 0.4 m/s would
@@ -194,6 +201,9 @@ class SoftContacts {
   // obstacles, mu the smaller of the two bodies'.
   void SetChainBodies(std::vector<ChainBody> bodies, bool self_contacts);
   bool self_contacts() const { return chain_ && chain_->self_pairs(); }
+  // The coefficient of the self contacts between the tether's links and between the tether and
+  // the capsule; NaN (the default): the smaller of the two bodies'.
+  void SetSelfPairFriction(double tether_tether, double tether_capsule);
   const ChainColliders* chain() const { return chain_.get(); }  // null unless set
 
   // Start of a step h (positions cached by forwardKinematics; velocities v_free after Bullet's
@@ -315,6 +325,9 @@ class SoftContacts {
   std::vector<Candidate> candidates_;            // scratch
   // the chain's bodies in the world (their pairs), and the self contacts
   std::unique_ptr<ChainColliders> chain_;
+  // [body a][body b] (0 the tether, 1 the capsule); NaN: the smaller of the two
+  double self_pair_friction_[2][2] = {{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()},
+                                      {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()}};
   std::unordered_map<std::uint64_t, int> pair_bristle_;  // (body a, body b) -> index into bristles_
   std::vector<int> pair_keys_touching_;          // bristles of pairs touching at the last Begin
   struct Reaction {

@@ -278,6 +278,7 @@ std::unique_ptr<TetherBody> BuildTether(const TetherParams& params, const Capsul
       shell.stiffness = options.capsule_contact_stiffness;
       shell.damping = options.capsule_contact_damping;
       shell.friction = capsule->friction;
+      shell.body = 1;
       t->capsule_contact_shape_ = static_cast<int>(shapes.size());
       shapes.push_back(shell);
     }
@@ -310,6 +311,7 @@ std::unique_ptr<TetherBody> BuildTether(const TetherParams& params, const Capsul
       bodies.push_back(b);
     }
     t->soft_contacts_->SetChainBodies(std::move(bodies), options.self_contacts && options.tether_collides);
+    t->soft_contacts_->SetSelfPairFriction(options.tether_tether_friction, options.tether_capsule_friction);
     t->springs_->SetSoftContacts(t->soft_contacts_.get());
   }
 

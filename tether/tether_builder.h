@@ -17,6 +17,7 @@
 // of the tether radius (their margin is that radius, so no extra margin); the capsule is a capsule
 // shape of the shell radius. Contacts are only turned into solver rows within contact_threshold.
 // Every body: linear/angular damping 0, max coordinate velocity raised, never sleeps.
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -72,6 +73,10 @@ struct TetherBuildOptions {
   // soft contacts: the tether touches itself (links that are not neighbours) and the capsule
   // (SoftContacts::SetChainBodies)
   bool self_contacts = true;
+  // their coefficients (tether links with each other, the tether with the capsule); NaN: the
+  // smaller of the two bodies'
+  double tether_tether_friction = std::numeric_limits<double>::quiet_NaN();
+  double tether_capsule_friction = std::numeric_limits<double>::quiet_NaN();
   double tether_contact_stiffness = 1e5;   // N/m per metre of tether
   double tether_contact_damping = 100;     // N s/m per metre of tether
   double capsule_contact_stiffness = 1e5;  // N/m per shell contact point

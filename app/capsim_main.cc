@@ -12,6 +12,7 @@
 #include <filesystem>
 
 #include "app/command_registry.h"
+#include "common/input_error.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"CapSim: magnetically driven tethered capsule simulator"};
@@ -28,19 +29,19 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::fflush(stdout);
-    std::cerr << "capsim: " << e.what() << "\n";
+    std::cerr << "capsim: " << capsim::OneLine(e.what()) << "\n";
     return 2;
   } catch (const capsim::InputError& e) {
-    std::cerr << "capsim: " << e.what() << "\n";
+    std::cerr << "capsim: " << capsim::OneLine(e.what()) << "\n";
     return 2;
   } catch (const std::filesystem::filesystem_error& e) {
-    std::cerr << "capsim: " << e.what() << "\n";
+    std::cerr << "capsim: " << capsim::OneLine(e.what()) << "\n";
     return 2;
   } catch (const capsim::app::RunFailure& e) {
-    std::cerr << "capsim: " << e.what() << "\n";
+    std::cerr << "capsim: " << capsim::OneLine(e.what()) << "\n";
     return 1;
   } catch (const std::exception& e) {
-    std::cerr << "capsim: internal error: " << e.what() << "\n";
+    std::cerr << "capsim: internal error: " << capsim::OneLine(e.what()) << "\n";
     return 3;
   }
   return 0;

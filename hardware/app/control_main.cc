@@ -20,6 +20,7 @@
 #include <CLI/CLI.hpp>
 
 #include "common/cli_checks.h"
+#include "common/input_error.h"
 #include "hardware/control_server.h"
 #include "hardware/event_log.h"
 #include "hardware/links.h"
@@ -169,16 +170,16 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "capsim-control: " << e.what() << "\n";
+    std::cerr << "capsim-control: " << capsim::OneLine(e.what()) << "\n";
     return 2;
   }
   try {
     return Run(args);
   } catch (const BadInput& e) {
-    std::cerr << "capsim-control: " << e.what() << "\n";
+    std::cerr << "capsim-control: " << capsim::OneLine(e.what()) << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "capsim-control: internal error: " << e.what() << "\n";
+    std::cerr << "capsim-control: internal error: " << capsim::OneLine(e.what()) << "\n";
     return 3;
   }
 }

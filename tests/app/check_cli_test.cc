@@ -152,6 +152,11 @@ TEST(CheckCli, BadScenesExitTwoWithOneLineAndNoOutput) {
   ExpectUsageError({"check", WriteFile("nomesh.yaml", arm + "tether:\n  mesh: gone.obj\n")},
                    "nomesh\\.yaml:5:[0-9]+: tether\\.mesh: the tether link's mesh not found");
   ExpectUsageError({"check", TempPath("does_not_exist.yaml")}, "cannot read the scene file");
+  // a value quoted in the message that holds line breaks stays on one line (escaped)
+  ExpectUsageError({"check", WriteFile("multiline.yaml", arm + "trajectory:\n  type: |\n    x\n    y\n")},
+                   "trajectory\\.type: expected line, sine or polyline, got 'x\\\\ny\\\\n'");
+  ExpectUsageError({"check", SourcePath("scenes/line.yaml"), "--set", "arm.urdf=\"a\\nb\""},
+                   "the arm's URDF not found: .*a\\\\nb");
   // an EPM that starts on top of the capsule: the model cannot be evaluated there
   ExpectUsageError({"check", SourcePath("scenes/line.yaml"), "--set",
                     "capsule.initial.position=[0.2, 0.0, 0.12]", "--set", "tether.anchor_fixed=false",

@@ -81,7 +81,15 @@ ChainColliders::~ChainColliders() {
     for (auto& o : bt_->objects) bt_->world->removeCollisionObject(o.get());
 }
 
-void ChainColliders::AddToWorld(btCollisionWorld* world, int others) {
+void ChainColliders::Pose(const btMultiBody& body) {
+  for (std::size_t i = 0; i < bodies_.size(); ++i) {
+    const int link = bodies_[i].link;
+    const btTransform& X_WB = link < 0 ? body.getBaseWorldTransform() : body.getLink(link).m_cachedWorldTransform;
+    bt_->objects[i]->setWorldTransform(X_WB * bt_->X_BS[i]);
+  }
+}
+
+void ChainColliders::AddToWorld(btCollisionWorld* world, int others, const btMultiBody& body) {
   if (bt_->world) throw std::logic_error("ChainColliders::AddToWorld: already in a world");
   auto* dispatcher = dynamic_cast<btCollisionDispatcher*>(world->getDispatcher());
   if (!dispatcher) throw std::logic_error("ChainColliders::AddToWorld: the world's dispatcher is not a btCollisionDispatcher");
@@ -89,6 +97,7 @@ void ChainColliders::AddToWorld(btCollisionWorld* world, int others) {
   if (dispatcher->getNearCallback() == &btCollisionDispatcher::defaultNearCallback)
     dispatcher->setNearCallback(&LeaveChainPairs);
   const int mask = others | (self_pairs_ ? kGroupChain : 0);
+  Pose(body);
   for (auto& o : bt_->objects) world->addCollisionObject(o.get(), kGroupChain, mask);
 }
 
@@ -105,11 +114,9 @@ void ChainColliders::Update(const btMultiBody& body, double grow, double max_gap
   // 20 mm links that pairs each with the three next on either side, and every pair costs a
   // narrowphase test each step. These bounds are grown by what the step can close.
   const btVector3 g(grow, grow, grow);
+  Pose(body);
   for (std::size_t i = 0; i < bodies_.size(); ++i) {
-    const int link = bodies_[i].link;
-    const btTransform& X_WB = link < 0 ? body.getBaseWorldTransform() : body.getLink(link).m_cachedWorldTransform;
     btCollisionObject* o = bt_->objects[i].get();
-    o->setWorldTransform(X_WB * bt_->X_BS[i]);
     btVector3 lo, hi;
     o->getCollisionShape()->getAabb(o->getWorldTransform(), lo, hi);
     broadphase->setAabb(o->getBroadphaseHandle(), lo - g, hi + g, dispatcher);

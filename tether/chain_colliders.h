@@ -52,11 +52,12 @@ class ChainColliders {
   ChainColliders(const ChainColliders&) = delete;
   ChainColliders& operator=(const ChainColliders&) = delete;
 
-  // Adds the bodies to `world`, pairing with the groups of `others` (kGroupStatic, kGroupArm) and,
-  // with self_pairs, kGroupChain. Once, before Update; the world must outlive this. If the world's
-  // dispatcher has Bullet's default near callback, it gets one that leaves these pairs alone (a
-  // near callback of one's own must do so too: IsChainPair).
-  void AddToWorld(btCollisionWorld* world, int others);
+  // Adds the bodies to `world` at their poses in `body` (cached by forwardKinematics; added at
+  // one pose, N bodies would make N^2 pairs), pairing with the groups of `others` (kGroupStatic,
+  // kGroupArm) and, with self_pairs, kGroupChain. Once, before Update; the world must outlive this.
+  // If the world's dispatcher has Bullet's default near callback, it gets one that leaves these
+  // pairs alone (a near callback of one's own must do so too: IsChainPair).
+  void AddToWorld(btCollisionWorld* world, int others, const btMultiBody& body);
   bool in_world() const;
 
   // At the body's current poses (cached by forwardKinematics): poses the objects, sets their
@@ -80,6 +81,8 @@ class ChainColliders {
   bool self_pairs() const { return self_pairs_; }
 
  private:
+  // Sets each object's transform from the body's cached link transforms.
+  void Pose(const btMultiBody& body);
   // Bullet's narrowphase of one pair (one object or both ours), into self_contacts_ or
   // guest_contacts_.
   void Narrowphase(btBroadphasePair& pair, double max_gap);

@@ -212,10 +212,11 @@ SoftContacts::SoftContacts(std::vector<ContactShape> shapes, std::vector<Contact
 
 SoftContacts::~SoftContacts() = default;
 
-void SoftContacts::SetCollisionWorld(btCollisionWorld* world) {
+void SoftContacts::SetCollisionWorld(btCollisionWorld* world, const btMultiBody& body) {
   if (world_) throw std::logic_error("SoftContacts::SetCollisionWorld: already in a world");
   world_ = world;
-  if (chain_) chain_->AddToWorld(world, kGroupStatic | kGroupArm);
+  body_ = &body;
+  if (chain_) chain_->AddToWorld(world, kGroupStatic | kGroupArm, body);
 }
 
 void SoftContacts::SetSelfPairFriction(double tether_tether, double tether_capsule) {
@@ -228,7 +229,7 @@ void SoftContacts::SetChainBodies(std::vector<ChainBody> bodies, bool self_conta
   for (std::size_t i = 0; i < bodies.size(); ++i)
     if (bodies[i].link != shapes_[i].link) throw std::invalid_argument("SoftContacts: chain body " + std::to_string(i) + " is not its shape's link");
   chain_ = std::make_unique<ChainColliders>(std::move(bodies), self_contacts);
-  if (world_) chain_->AddToWorld(world_, kGroupStatic | kGroupArm);
+  if (world_) chain_->AddToWorld(world_, kGroupStatic | kGroupArm, *body_);
 }
 
 int SoftContacts::Key(int shape_index, int candidate, int obstacle, int rank) const {

@@ -190,7 +190,8 @@ class SoftContacts {
   // Obstacles in this collision world are found by its broadphase, through the chain's bodies
   // (SetChainBodies); without one, without the chain's bodies, or for an obstacle not in it, by
   // their bounds, one by one. Once; the world must outlive this.
-  void SetCollisionWorld(btCollisionWorld* world);
+  // body: the multibody the shapes' links belong to (its poses cached by forwardKinematics).
+  void SetCollisionWorld(btCollisionWorld* world, const btMultiBody& body);
   // The shapes as bodies of the collision world (tether/chain_colliders.h): body i is shape i, in
   // chain order. They join the world given to SetCollisionWorld, pairing with its static bodies
   // (the obstacles each shape may touch in a step) and its arm; with self_contacts, with each
@@ -319,6 +320,7 @@ class SoftContacts {
   std::vector<Eigen::AlignedBox3d> bounds_W_;    // per obstacle, its bounds (infinite: a plane)
   std::unordered_map<const btCollisionObject*, int> obstacle_index_;
   btCollisionWorld* world_ = nullptr;
+  const btMultiBody* body_ = nullptr;  // given with the world
   struct Narrowphase;                            // the dispatcher of the queries
   std::unique_ptr<Narrowphase> narrowphase_;     // null: every obstacle is a box
   std::vector<int> near_;                        // scratch

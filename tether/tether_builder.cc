@@ -109,7 +109,7 @@ bool TetherBody::AddToWorld(btMultiBodyDynamicsWorld* world) {
     world->addCollisionObject(colliders_[i].get(), collider_groups_[i], kGroupStatic);
   if (springs_->mode() == SpringMode::kImplicitRows) world->addMultiBodyConstraint(springs_.get());
   if (springs_->mode() == SpringMode::kImplicit) tether_world->AddSprings(springs_.get());
-  if (soft_contacts_) soft_contacts_->SetCollisionWorld(world);
+  if (soft_contacts_) soft_contacts_->SetCollisionWorld(world, *body_);
   return true;
 }
 

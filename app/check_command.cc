@@ -4,6 +4,7 @@
 // magnetic model). It builds the scene's world, so it rejects what `capsim run` would, with the
 // same message. Bad input: one line on stderr, exit code 2, nothing on stdout (the summary is
 // composed in full before anything is printed).
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
@@ -124,6 +125,23 @@ std::string Summarize(const sim::Scene& scene) {
   o << "\n";
   o << "run        " << Fmt("%.4g", scene.run.duration) << " s, seed " << scene.run.seed << ", log "
     << Fmt("%.4g", scene.run.log_rate) << " Hz\n";
+  {
+    // what a run costs, from this machine class's measurements (docs/outputs.md, "What a run
+    // costs"): memory 90 MB plus Bullet's (3 links)^2 doubles; a step 15 us plus 0.85 us per link
+    // (3 us more in closed loop); log.csv 13.5 bytes per value
+    const bool closed = scene.trajectory.type != sim::TrajectorySpec::Type::kNone;
+    const int trials = closed ? scene.run.trials : 1;
+    const double steps = std::round(scene.run.duration / scene.physics.dt);
+    const double rows = std::floor(scene.run.duration * scene.run.log_rate) + 1;
+    const int links = scene.tether.params.links;
+    const double columns = 34 + (scene.arm.urdf.empty() ? 0 : 6) + (closed ? 30 : 0);
+    const double memory_mb = 90 + 72e-6 * links * links;
+    const double step_us = 15 + 0.85 * links + (closed ? 3 : 0);
+    o << "cost       per trial: " << Fmt("%.4g", steps) << " steps, about " << Fmt("%.3g", steps * step_us * 1e-6)
+      << " s of wall time; log.csv " << Fmt("%.4g", rows) << " rows x " << Fmt("%.0f", columns) << " columns, about "
+      << Fmt("%.3g", rows * columns * 13.5 / 1e6) << " MB; memory about " << Fmt("%.3g", memory_mb) << " MB"
+      << (trials > 1 ? "; " + std::to_string(trials) + " trials" : std::string()) << "\n";
+  }
   const sim::ScriptSpec& s = scene.script;
   if (s.kind == sim::ScriptSpec::Kind::kNone || s.waypoints.empty()) {
     o << "script     none (the arm holds q0 unless a controller drives it)\n";

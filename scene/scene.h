@@ -258,6 +258,13 @@ struct RenderSpec {
   double fps = 30;                  // frames per simulated second
 };
 
+// Limits on what a scene may cost (the loader refuses more, docs/scenes.md): links (Bullet keeps a
+// (3 links)^2 buffer per tether), the step, a trial's steps and its log rows.
+constexpr int kMaxTetherLinks = 2000;
+constexpr double kMinPhysicsDt = 1e-5;             // s
+constexpr double kMaxStepsPerTrial = 1e9;          // about 11 h of a 30-link step
+constexpr double kMaxLogRowsPerTrial = 1e7;        // about 10 GB of log.csv
+
 struct Scene {
   std::string file;                 // the YAML it came from (absolute), for messages
   ArmSpec arm;

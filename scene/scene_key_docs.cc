@@ -235,7 +235,7 @@ const std::vector<SceneKeyDoc>& SceneKeyDocs() {
        "How the tether links and the capsule touch the floor and barriers: soft (compliant contacts solved with the tether's implicit springs in one O(links) pass) or bullet (Bullet's multibody contact rows, O(links^2) per step, kept for comparison and for capsule.rolling_friction).",
        "soft"},
       {"physics.dt", "s",
-       "Fixed physics step; control.rate, run.log_rate and the sensor rates must each have a period of a whole number of steps."},
+       "Fixed physics step, 1e-5 .. 0.01 s; control.rate, run.log_rate and the sensor rates must each have a period of a whole number of steps."},
       {"physics.friction_passes", "-",
        "Soft contacts: articulated solves per step for the stick/slide iteration; 1 lags friction by one step without a re-solve. Only with physics.contact: soft."},
       {"physics.gravity", "m/s^2", "Gravitational acceleration in W (z up)."},
@@ -256,8 +256,8 @@ const std::vector<SceneKeyDoc>& SceneKeyDocs() {
       {"render.width", "px", "Frame width in pixels; even."},
       // run
       {"run", "-", "Length, seed, logging and trials of a run."},
-      {"run.duration", "s", "Simulated time of the run; at least one physics step."},
-      {"run.log_rate", "Hz", "Rows per simulated second in log.csv; at most 1 / physics.dt and a whole number of physics steps per row."},
+      {"run.duration", "s", "Simulated time of the run (per trial); at least one physics step and at most 10^9 (run.duration / physics.dt); `capsim check` estimates its wall time and output size."},
+      {"run.log_rate", "Hz", "Rows per simulated second in log.csv; at most 1 / physics.dt and a whole number of physics steps per row; run.duration x run.log_rate at most 10^7 rows per trial (about 10 GB)."},
       {"run.seed", "-", "Seed of the noise (truth-noise and the sensors); trial k of `capsim run --trials` uses seed + k."},
       {"run.trials", "-", "Closed loop: trials of `capsim run` (seeds seed to seed + trials - 1), pooled in summary.json; --trials overrides."},
       // script
@@ -286,7 +286,7 @@ const std::vector<SceneKeyDoc>& SceneKeyDocs() {
       {"tether.friction", "1", "Coulomb friction coefficient of the tether against the floor and barriers (a contact uses the smaller of the two coefficients unless `contacts:` lists the pair)."},
       {"tether.length", "m",
        "Length of the tether from the root to the capsule; at least the initial distance from tether.anchor to the capsule's rear end (it is inextensible)."},
-      {"tether.links", "-", "Number of rigid links, the capsule excluded; each is tether.length / links long."},
+      {"tether.links", "-", "Number of rigid links, the capsule excluded; each is tether.length / links long. At most 2000: Bullet's multibody keeps a dense (3 links)^2 buffer (0.29 GB at 2000 links); `capsim check` estimates a run's memory."},
       {"tether.mass", "kg", "Mass of the whole tether, shared evenly by the links."},
       {"tether.mesh", "-",
        "Path of a visual mesh file for one link, relative to the scene's folder; the file must exist, but renders draw the links as primitives and do not read it.",

@@ -88,7 +88,9 @@ void ParseTetherSection(const scene_yaml::SourceInfo& src, const YAML::Node& nod
                         Scene* scene) {
   MapReader r(src, node, "tether");
   TetherSpec& t = scene->tether;
-  r.Read("links", &t.params.links, 1, 10000);
+  // Bullet's multibody keeps a dense (3 links)^2 buffer (btMultiBody::finalizeMultiDof): 0.29 GB
+  // at 2000 links, 1.2 GB at 4000
+  r.Read("links", &t.params.links, 1, kMaxTetherLinks);
   r.Read("length", &t.params.length, Range::LeftOpen(0, 100));
   r.Read("diameter", &t.params.diameter, Range::LeftOpen(0, 0.5));
   r.Read("mass", &t.params.mass, Range::LeftOpen(0, 100));

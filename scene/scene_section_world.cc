@@ -109,7 +109,7 @@ void ParsePhysicsSection(const scene_yaml::SourceInfo& src, const YAML::Node& no
   MapReader r(src, node, "physics");
   PhysicsSpec& p = scene->physics;
   // above 10 ms a 20 mm capsule pressed by newtons of magnetic force cannot be resolved
-  r.Read("dt", &p.dt, Range::LeftOpen(0, 0.01));
+  r.Read("dt", &p.dt, Range::Closed(kMinPhysicsDt, 0.01));
   r.Read("gravity", &p.gravity, Range::Closed(-100, 100));
   r.Read("solver_iterations", &p.solver_iterations, 1, 10000);
   std::string contact;
@@ -157,6 +157,18 @@ void ParseRunSection(const scene_yaml::SourceInfo& src, const YAML::Node& node, 
   } else if (!scene_yaml::RateFitsStep(run.log_rate, scene->physics.dt)) {
     r.Fail("log_rate", scene_yaml::RateStepMismatch(run.log_rate, scene->physics.dt) +
                            (log_rate_given ? "" : " (the default; set run.log_rate)"));
+  }
+  // bounded cost: a trial's steps and its log's rows (about 1 kB each in log.csv)
+  if (run.duration / scene->physics.dt > kMaxStepsPerTrial) {
+    r.Fail("duration", "expected at most " + scene_yaml::FormatNumber(kMaxStepsPerTrial) +
+                           " physics steps per trial (run.duration / physics.dt), got " +
+                           scene_yaml::FormatNumber(run.duration / scene->physics.dt) + ": shorten the run or lengthen the step");
+  }
+  if (run.duration * run.log_rate > kMaxLogRowsPerTrial) {
+    r.Fail(log_rate_given ? "log_rate" : "duration",
+           "expected at most " + scene_yaml::FormatNumber(kMaxLogRowsPerTrial) +
+               " log rows per trial (run.duration x run.log_rate, about 1 kB each in log.csv), got " +
+               scene_yaml::FormatNumber(run.duration * run.log_rate) + ": lower run.log_rate or run.duration");
   }}
 
 }  // namespace capsim::sim

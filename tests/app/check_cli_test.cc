@@ -86,8 +86,10 @@ TEST(CheckCli, EverySceneChecksAndReportsTheStartDistanceAndForce) {
     EXPECT_THAT(r.out, HasSubstr("EPM-capsule distance"));
     EXPECT_THAT(r.out, HasSubstr("magnetic force"));
     EXPECT_THAT(r.out, HasSubstr("magnetic torque"));
+    EXPECT_THAT(r.out, HasSubstr("cost       per trial: "));  // steps, wall time, log size, memory
+    EXPECT_THAT(r.out, HasSubstr("capsule - floor: "));       // every pair's friction
     // one screen
-    EXPECT_LE(std::count(r.out.begin(), r.out.end(), '\n'), 40);
+    EXPECT_LE(std::count(r.out.begin(), r.out.end(), '\n'), 50);
     double distance = 0;
     const magnetics::Wrench w = ExpectedWrench(sim::LoadScene(file), &distance);
     // printed with 4 decimals (m) and 5 significant digits (N): half a unit in the last place

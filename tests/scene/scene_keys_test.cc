@@ -72,8 +72,8 @@ TEST(SceneKeys, RecordsTheParsersTypesDefaultsAndRanges) {
     EXPECT_EQ(it->second.default_value, default_value) << path;
     EXPECT_EQ(it->second.range, range) << path;
   };
-  expect_key("tether.links", "integer", "20", "[1, 10000]");
-  expect_key("physics.dt", "number", "0.001", "in (0, 0.01]");
+  expect_key("tether.links", "integer", "20", "[1, 2000]");
+  expect_key("physics.dt", "number", "0.001", "in [1e-05, 0.01]");
   expect_key("physics.friction_passes", "integer", "1", "[1, 16]");
   expect_key("physics.contact", "string", "", "");
   expect_key("barriers[].size", "[x, y, z]", "[1, 1, 1]", "each in (0, 100]");

@@ -392,11 +392,11 @@ TEST(SceneOverride, RejectsUnknownKeyNamingItAndTheNearestKnownOne) {
 TEST(SceneOverride, ValidatesOverriddenValuesLikeFileValues) {
   EXPECT_THAT(LoadError(MinimalArm(), {"tether.links=0"}),
               ContainsRegex("bad\\.yaml: --set tether\\.links=0: tether\\.links: expected an integer in "
-                            "\\[1, 10000\\], got 0"));
+                            "\\[1, 2000\\], got 0"));
   EXPECT_THAT(LoadError(MinimalArm(), {"capsule.initial.position=[1, 2]"}),
               ContainsRegex("capsule\\.initial\\.position: expected a list of 3 numbers, got 2"));
   EXPECT_THAT(LoadError(MinimalArm(), {"physics.dt=-1e-3"}),
-              ContainsRegex("--set physics\\.dt=-1e-3: physics\\.dt: expected a finite number in \\(0, 0\\.01\\]"));
+              ContainsRegex("--set physics\\.dt=-1e-3: physics\\.dt: expected a finite number in \\[1e-05, 0\\.01\\]"));
 }
 
 // The control and logging loops count physics steps, and the capsule's sensors are sampled after
@@ -507,7 +507,7 @@ TEST(SceneBadInput, DuplicateKeyIsRejected) {
 TEST(SceneBadInput, WrongTypesNameWhatWasExpected) {
   EXPECT_THAT(LoadError(MinimalArm() + "tether:\n  links: ten\n"),
               ContainsRegex(At("bad\\.yaml", 5, "tether\\.links") +
-                            "expected an integer in \\[1, 10000\\], got 'ten'"));
+                            "expected an integer in \\[1, 2000\\], got 'ten'"));
   EXPECT_THAT(LoadError(MinimalArm() + "tether:\n  links: 2.5\n"),
               ContainsRegex(At("bad\\.yaml", 5, "tether\\.links") + "expected an integer"));
   EXPECT_THAT(LoadError(MinimalArm() + "capsule:\n  mass: [1]\n"),
@@ -529,6 +529,19 @@ TEST(SceneBadInput, WrongTypesNameWhatWasExpected) {
   EXPECT_THAT(LoadError("- 1\n- 2\n"), ContainsRegex("bad\\.yaml:1:1: expected a map of sections"));
 }
 
+// What a run may cost is bounded (scene/scene.h's limits): links, the step, a trial's steps and its
+// log rows, each refused naming the key and the way out.
+TEST(SceneBadInput, RunsPastTheCostLimitsAreRefused) {
+  EXPECT_THAT(LoadError(MinimalArm() + "tether:\n  links: 2001\n"),
+              ContainsRegex(At("bad\\.yaml", 5, "tether\\.links") + "expected an integer in \\[1, 2000\\]"));
+  EXPECT_THAT(LoadError(MinimalArm() + "physics:\n  dt: 1e-6\n"),
+              ContainsRegex(At("bad\\.yaml", 5, "physics\\.dt") + "expected a finite number in \\[1e-05, 0\\.01\\]"));
+  EXPECT_THAT(LoadError(MinimalArm() + "physics:\n  dt: 1e-5\nrun:\n  duration: 20000\n  log_rate: 100\n"),
+              ContainsRegex("run\\.duration: expected at most 1000000000 physics steps per trial .*shorten the run"));
+  EXPECT_THAT(LoadError(MinimalArm() + "run:\n  duration: 200000\n  log_rate: 100\n"),
+              ContainsRegex("run\\.log_rate: expected at most 10000000 log rows per trial .*lower run\\.log_rate"));
+}
+
 TEST(SceneBadInput, OutOfRangeValuesAreRejected) {
   EXPECT_THAT(LoadError(MinimalArm() + "capsule:\n  mass: -0.01\n"),
               ContainsRegex(At("bad\\.yaml", 5, "capsule\\.mass") +
@@ -536,11 +549,11 @@ TEST(SceneBadInput, OutOfRangeValuesAreRejected) {
   EXPECT_THAT(LoadError(MinimalArm() + "tether:\n  mass: 0\n"),
               ContainsRegex(At("bad\\.yaml", 5, "tether\\.mass") + "expected a finite number in \\(0, 100\\], got 0"));
   EXPECT_THAT(LoadError(MinimalArm() + "tether:\n  links: 0\n"),
-              ContainsRegex(At("bad\\.yaml", 5, "tether\\.links") + "expected an integer in \\[1, 10000\\], got 0"));
+              ContainsRegex(At("bad\\.yaml", 5, "tether\\.links") + "expected an integer in \\[1, 2000\\], got 0"));
   EXPECT_THAT(LoadError(MinimalArm() + "tether:\n  bending_stiffness: -1e-4\n"),
               ContainsRegex(At("bad\\.yaml", 5, "tether\\.bending_stiffness") + "expected a finite number > 0"));
   EXPECT_THAT(LoadError(MinimalArm() + "physics:\n  dt: 0\n"),
-              ContainsRegex(At("bad\\.yaml", 5, "physics\\.dt") + "expected a finite number in \\(0, 0\\.01\\], got 0"));
+              ContainsRegex(At("bad\\.yaml", 5, "physics\\.dt") + "expected a finite number in \\[1e-05, 0\\.01\\], got 0"));
   EXPECT_THAT(LoadError(MinimalArm() + "epm:\n  remanence: 14800\n"),
               ContainsRegex(At("bad\\.yaml", 5, "epm\\.remanence") + "expected a finite number in \\(0, 2\\]"));
   EXPECT_THAT(LoadError(MinimalArm() + "barriers:\n  - {name: p, size: [1, 0, 1]}\n"),

@@ -6,26 +6,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <sstream>
 
 #include "common/input_error.h"
+#include "common/last_line.h"
 #include "render/render_error.h"
 #include "render/subprocess.h"
 
 namespace capsim::app {
 namespace fs = std::filesystem;
-
-namespace {
-
-std::string LastLine(const std::string& text) {
-  std::istringstream in(text);
-  std::string line, last;
-  while (std::getline(in, line))
-    if (!line.empty()) last = line;
-  return last;
-}
-
-}  // namespace
 
 void RunPythonPlot(const std::vector<std::string>& args) {
   const fs::path package = fs::read_symlink("/proc/self/exe").parent_path() / "python";

@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/input_error.h"
+#include "common/last_line.h"
 #include "sim/closed_loop.h"
 #include "scene/scene_loader.h"
 
@@ -141,14 +142,6 @@ bool CompleteRow(const SweepPlan& plan, const SweepRun& run, const fs::path& dir
   j.erase("seed");  // the row's own seed column
   Flatten(j, "", row);
   return true;
-}
-
-std::string LastLine(const std::string& text) {
-  std::istringstream in(text);
-  std::string line, last;
-  while (std::getline(in, line))
-    if (!line.empty()) last = line;
-  return last;
 }
 
 // Runs one child; returns its wait status (or -1 if fork failed).

@@ -9,6 +9,8 @@ find_package(Python COMPONENTS Interpreter Development REQUIRED)
 find_package(pybind11 CONFIG REQUIRED)
 pybind11_add_module(_capsim NO_EXTRAS capsim_module.cc)  # no LTO: its link step warned
 target_link_libraries(_capsim PRIVATE capsim::sim nlohmann_json::nlohmann_json)
+# capsim plot runs this package: building the program builds the module too
+add_dependencies(capsim _capsim)
 set(package_dir ${PROJECT_BINARY_DIR}/python/capsim)
 set_target_properties(_capsim PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 file(GLOB package_py CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/capsim/*.py)

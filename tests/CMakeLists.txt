@@ -12,7 +12,7 @@ if(CAPSIM_WITH_SIM)
   # End-to-end tests of the CLI; they run build/capsim, so they need it built first.
   capsim_add_test_dir(app capsim::sim_render capsim::sweep nlohmann_json::nlohmann_json)
   if(TARGET test_app)
-    add_dependencies(test_app capsim capsim-control _capsim)  # capsim plot runs the Python package
+    add_dependencies(test_app capsim capsim-control)
   endif()
   # capsim serve against capsim-control (runs both programs).
   capsim_add_test_dir(hardware/sim capsim::sim nlohmann_json::nlohmann_json)

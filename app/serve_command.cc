@@ -116,6 +116,8 @@ void Serve(const ServeArgs& args) {
   {
     std::ofstream f(dir / "hardware.json");
     f << hw.dump(2) << "\n";
+    f.close();
+    if (!f) throw UsageError("--out: cannot write " + (dir / "hardware.json").string() + " (is the disk full?)");
   }
   const nlohmann::json m = sim::MetricsJson(result.samples);
   if (m.contains("lateral_deviation_mean_mm")) {
@@ -134,7 +136,9 @@ void Serve(const ServeArgs& args) {
               static_cast<unsigned long long>(stats.answered),
               static_cast<unsigned long long>(stats.watchdog_ticks),
               1e3 * hw["round_trip_median_s"].get<double>(), events.Summary().c_str());
-  std::printf("results: %s\n", (dir / "summary.json").string().c_str());
+  // only what was written: a run that never started (no controller) has no summary
+  if (std::filesystem::exists(dir / "summary.json"))
+    std::printf("results: %s\n", (dir / "summary.json").string().c_str());
   std::fflush(stdout);
   if (!failure.empty()) throw RunFailure(failure);
   // the scene's expect: bounds, as `capsim run --trials 1` checks them (same exit code)

@@ -236,6 +236,9 @@ TEST(ServeCli, NoControllerFailsTheRunWithItsReason) {
   EXPECT_EQ(p.exit_code, 1);
   EXPECT_NE(p.err.find("no capsim-control said hello"), std::string::npos) << p.err;
   EXPECT_NE(ReadAll(out + "/events.csv").find("stop"), std::string::npos);
+  // it says only what it wrote: no run, no summary, no "results:" line naming one
+  EXPECT_FALSE(std::filesystem::exists(out + "/summary.json"));
+  EXPECT_EQ(p.out.find("results:"), std::string::npos) << p.out;
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <vector>
 
@@ -38,6 +39,8 @@ struct FileCloser {
 
 void CheckWritablePath(const std::string& path, const std::string& what) {
   if (path.empty()) throw RenderError(what + ": expected a file path, got an empty string");
+  // the file is written as path.tmp and renamed: a folder at path would fail only then
+  if (std::filesystem::is_directory(path)) throw RenderError(what + " " + path + ": expected a file path, got a folder");
   const std::string probe = path + ".tmp";
   std::FILE* f = std::fopen(probe.c_str(), "wb");
   if (f == nullptr) {

@@ -216,6 +216,8 @@ TEST(RenderCliTest, BadInputsExit2BeforeTheRunWithNoFiles) {
       {Args({"run", SourcePath("scenes/drag.yaml"), "--out", dir, "--video",
              "/nonexistent_dir_capsim/x/v.mp4"}), "v.mp4"},
       {{"render", dir + "/missing", "--out", dir + "/v.mp4"}, "run_source.json"},
+      {Args({"run", SourcePath("scenes/drag.yaml"), "--out", dir, "--video", SourcePath("scenes")}),
+       "got a folder"},
       {{"plot", dir + "/missing"}, "log.csv"},
       {{"plot", SourcePath("scenes"), "--out", dir + "/f.jpg"}, "f.jpg"},
   };

@@ -11,7 +11,6 @@
 #include <stdexcept>
 #include <string>
 
-#include <bullet/BulletCollision/BroadphaseCollision/btBroadphaseInterface.h>
 #include <bullet/BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
 #include <bullet/BulletCollision/CollisionDispatch/btCollisionWorld.h>
 #include <bullet/BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
